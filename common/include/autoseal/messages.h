@@ -1,0 +1,295 @@
+// Every protocol message, defined once for the host and the firmware: its type byte, its fields,
+// their limits, and bounds-checked encode/decode. The byte layouts are in docs/protocol.md.
+#ifndef AUTOSEAL_MESSAGES_H
+#define AUTOSEAL_MESSAGES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "autoseal/byte_order.h"
+#include "autoseal/direction_code.h"
+#include "autoseal/frame.h"
+
+namespace autoseal {
+
+constexpr uint8_t kProtocolVersion = 1;
+
+// Codes per CODES frame: body = 4 (index) + 1 (count) + count / 2 rounded up.
+constexpr uint8_t kMaxCodesPerFrame = 240;
+constexpr size_t kCodesHeaderSize = 5;
+static_assert(kCodesHeaderSize + (kMaxCodesPerFrame + 1) / 2 <= kMaxBodySize,
+              "CODES must fit one frame");
+
+enum class MessageType : uint8_t {
+  // host -> controller
+  kConnect = 0x01,     // ask for HELLO (a board that did not reset on open)
+  kStart = 0x02,
+  kCodes = 0x03,
+  kPause = 0x04,
+  kResume = 0x05,
+  kAbort = 0x06,
+  kHeartbeat = 0x07,
+  kClearFault = 0x08,
+  kGetStatus = 0x09,
+  // controller -> host
+  kHello = 0x81,
+  kAck = 0x82,
+  kNak = 0x83,
+  kStatus = 0x84,
+};
+
+bool is_host_message(uint8_t type);
+bool is_controller_message(uint8_t type);
+const char* message_type_name(uint8_t type);  // "UNKNOWN" for an undefined type
+
+enum class ControllerState : uint8_t {
+  kIdle = 0,      // motors off; waits for START
+  kRunning = 1,   // executing codes
+  kStopping = 2,  // decelerating to a stop (PAUSE or link lost), then kHold
+  kHold = 3,      // position held, queue kept; RESUME continues
+  kFault = 4,     // motors off, latched until CLEAR_FAULT
+};
+constexpr uint8_t kControllerStateCount = 5;
+const char* controller_state_name(ControllerState state);
+
+enum class FaultCode : uint8_t {
+  kNone = 0,
+  kEmergencyStop = 1,
+  kStallX = 2,
+  kStallY = 3,
+  kFollowingErrorX = 4,
+  kFollowingErrorY = 5,
+  kInternal = 6,  // a firmware invariant broke (a bug): motors off, reported
+};
+constexpr uint8_t kFaultCodeCount = 7;
+const char* fault_code_name(FaultCode fault);
+
+enum class HoldReason : uint8_t {
+  kNone = 0,
+  kHostPause = 1,
+  kLinkLost = 2,
+};
+constexpr uint8_t kHoldReasonCount = 3;
+const char* hold_reason_name(HoldReason reason);
+
+enum class NakReason : uint8_t {
+  kCorruptFrame = 1,  // bad COBS, CRC or length: seq unknown, so rejected_seq is 0
+  kUnknownType = 2,
+  kBadLength = 3,     // the body's size does not fit the type
+  kBadField = 4,      // a field out of range (e.g. a code nibble above 8)
+  kGap = 5,           // CODES starting after next_index: something was lost, resend from there
+  kQueueFull = 6,     // CODES with no room at all: wait for credit
+  kBadState = 7,      // not allowed in the current state (e.g. CODES before START)
+};
+constexpr uint8_t kNakReasonCount = 8;
+const char* nak_reason_name(NakReason reason);
+
+enum class ResetCause : uint8_t {
+  kUnknown = 0,
+  kPowerOn = 1,
+  kExternal = 2,  // reset pin, e.g. DTR when the port opened
+  kBrownOut = 3,
+  kWatchdog = 4,
+  kSimulated = 5,  // sealsim's injected reset, or its start
+};
+constexpr uint8_t kResetCauseCount = 6;
+const char* reset_cause_name(ResetCause cause);
+
+// --- host -> controller ------------------------------------------------------------------
+
+struct ConnectMsg {
+  static constexpr MessageType kType = MessageType::kConnect;
+};
+struct PauseMsg {
+  static constexpr MessageType kType = MessageType::kPause;
+};
+struct ResumeMsg {
+  static constexpr MessageType kType = MessageType::kResume;
+};
+struct AbortMsg {
+  static constexpr MessageType kType = MessageType::kAbort;
+};
+struct HeartbeatMsg {
+  static constexpr MessageType kType = MessageType::kHeartbeat;
+};
+struct ClearFaultMsg {
+  static constexpr MessageType kType = MessageType::kClearFault;
+};
+struct GetStatusMsg {
+  static constexpr MessageType kType = MessageType::kGetStatus;
+};
+
+// A job of codes [first_index, end_index). first_index > 0 resumes a job part way.
+struct StartMsg {
+  static constexpr MessageType kType = MessageType::kStart;
+  uint32_t first_index;
+  uint32_t end_index;
+};
+
+// `count` codes with absolute indices first_index .. first_index + count - 1, two per byte, the
+// first in the high nibble; an odd count pads the last low nibble with 0.
+struct CodesMsg {
+  static constexpr MessageType kType = MessageType::kCodes;
+  uint32_t first_index;
+  uint8_t count;
+  uint8_t packed[(kMaxCodesPerFrame + 1) / 2];
+
+  DirectionCode code_at(uint8_t i) const {
+    const uint8_t byte = packed[i / 2];
+    return direction_code_from_value((i % 2 == 0) ? static_cast<uint8_t>(byte >> 4)
+                                                  : static_cast<uint8_t>(byte & 0x0F));
+  }
+  // Appends one code; false when the frame is full.
+  bool push(DirectionCode code);
+};
+
+// --- controller -> host ------------------------------------------------------------------
+
+struct HelloMsg {
+  static constexpr MessageType kType = MessageType::kHello;
+  uint8_t protocol_version;
+  uint8_t firmware_major;
+  uint8_t firmware_minor;
+  uint8_t firmware_patch;
+  uint32_t session_id;        // new at every boot; never 0
+  uint16_t queue_capacity;    // codes the controller can hold
+  uint16_t counts_per_step;   // encoder counts (x4) per lattice step on each axis
+  uint16_t step_um;           // lattice step in micrometres
+  uint8_t max_codes_per_frame;
+  ResetCause reset_cause;
+};
+
+// Sent for every accepted host frame. Cumulative: every code below next_index is queued or done.
+struct AckMsg {
+  static constexpr MessageType kType = MessageType::kAck;
+  uint32_t session_id;
+  uint8_t acked_seq;  // seq of the frame this answers
+  ControllerState state;
+  uint32_t next_index;  // next code index the controller expects
+  uint32_t done_index;  // codes below this index have been executed
+  uint16_t credit;      // free queue slots: codes the host may send beyond next_index
+};
+
+struct NakMsg {
+  static constexpr MessageType kType = MessageType::kNak;
+  uint32_t session_id;
+  uint8_t rejected_seq;
+  NakReason reason;
+  uint32_t next_index;
+};
+
+struct LinkCounters {
+  uint16_t frames_ok;
+  uint16_t crc_errors;      // kBadCrc
+  uint16_t framing_errors;  // kBadCobs, kTooLong, kTooShort, kBadLength
+  uint16_t duplicates;      // CODES frames (or parts) already held, and repeated commands
+  uint16_t naks_sent;
+};
+
+struct StatusMsg {
+  static constexpr MessageType kType = MessageType::kStatus;
+  uint32_t session_id;
+  ControllerState state;
+  FaultCode fault;
+  HoldReason hold_reason;
+  uint32_t done_index;
+  uint32_t next_index;
+  uint32_t end_index;
+  int32_t position_x_steps;  // lattice position relative to where the job started
+  int32_t position_y_steps;
+  int32_t encoder_x;  // raw x4 encoder counts
+  int32_t encoder_y;
+  uint16_t queue_used;
+  uint16_t underruns;  // times the queue ran dry during a job after its first code
+  LinkCounters link;
+};
+
+// Checks every field against its limits; encode and decode both use it.
+bool is_valid(const ConnectMsg&);
+bool is_valid(const PauseMsg&);
+bool is_valid(const ResumeMsg&);
+bool is_valid(const AbortMsg&);
+bool is_valid(const HeartbeatMsg&);
+bool is_valid(const ClearFaultMsg&);
+bool is_valid(const GetStatusMsg&);
+bool is_valid(const StartMsg& m);
+bool is_valid(const CodesMsg& m);
+bool is_valid(const HelloMsg& m);
+bool is_valid(const AckMsg& m);
+bool is_valid(const NakMsg& m);
+bool is_valid(const StatusMsg& m);
+
+// Body writers and readers. A reader returns false for a wrong size or an out-of-range field.
+void write_body(const ConnectMsg&, ByteWriter&);
+void write_body(const PauseMsg&, ByteWriter&);
+void write_body(const ResumeMsg&, ByteWriter&);
+void write_body(const AbortMsg&, ByteWriter&);
+void write_body(const HeartbeatMsg&, ByteWriter&);
+void write_body(const ClearFaultMsg&, ByteWriter&);
+void write_body(const GetStatusMsg&, ByteWriter&);
+void write_body(const StartMsg& m, ByteWriter& w);
+void write_body(const CodesMsg& m, ByteWriter& w);
+void write_body(const HelloMsg& m, ByteWriter& w);
+void write_body(const AckMsg& m, ByteWriter& w);
+void write_body(const NakMsg& m, ByteWriter& w);
+void write_body(const StatusMsg& m, ByteWriter& w);
+
+bool read_body(ByteReader& r, ConnectMsg* m);
+bool read_body(ByteReader& r, PauseMsg* m);
+bool read_body(ByteReader& r, ResumeMsg* m);
+bool read_body(ByteReader& r, AbortMsg* m);
+bool read_body(ByteReader& r, HeartbeatMsg* m);
+bool read_body(ByteReader& r, ClearFaultMsg* m);
+bool read_body(ByteReader& r, GetStatusMsg* m);
+bool read_body(ByteReader& r, StartMsg* m);
+bool read_body(ByteReader& r, CodesMsg* m);
+bool read_body(ByteReader& r, HelloMsg* m);
+bool read_body(ByteReader& r, AckMsg* m);
+bool read_body(ByteReader& r, NakMsg* m);
+bool read_body(ByteReader& r, StatusMsg* m);
+
+// Encodes a message as a whole wire frame (COBS and delimiter included) into `out`. Returns the
+// bytes written, or 0 for an invalid message or a too small buffer.
+template <typename Message>
+size_t encode_message(const Message& message, uint8_t seq, uint8_t* out, size_t out_capacity) {
+  if (!is_valid(message)) {
+    return 0;
+  }
+  uint8_t body[kMaxBodySize];
+  ByteWriter writer(body, sizeof body);
+  write_body(message, writer);
+  if (!writer.ok()) {
+    return 0;
+  }
+  return encode_frame(static_cast<uint8_t>(Message::kType), seq, body, writer.size(), out,
+                      out_capacity);
+}
+
+enum class DecodeResult : uint8_t {
+  kOk,
+  kWrongType,  // the frame holds another message type
+  kBadLength,
+  kBadField,
+};
+
+// Decodes the body of a frame of type Message::kType (after FrameDecoder returned kFrame).
+template <typename Message>
+DecodeResult decode_message(uint8_t type, const uint8_t* body, size_t body_size, Message* out) {
+  if (type != static_cast<uint8_t>(Message::kType)) {
+    return DecodeResult::kWrongType;
+  }
+  ByteReader reader(body, body_size);
+  if (!read_body(reader, out)) {
+    return reader.done() ? DecodeResult::kBadField : DecodeResult::kBadLength;
+  }
+  return DecodeResult::kOk;
+}
+
+template <typename Message>
+DecodeResult decode_message(const FrameDecoder& frame, Message* out) {
+  return decode_message(frame.type(), frame.body(), frame.body_size(), out);
+}
+
+}  // namespace autoseal
+
+#endif  // AUTOSEAL_MESSAGES_H

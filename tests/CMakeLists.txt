@@ -1,0 +1,6 @@
+# tests/: one folder per part under test; each registers its GoogleTest cases with CTest.
+foreach(part common vision controller sender integration hil bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
