@@ -18,7 +18,9 @@ size_t cobs_encode(const uint8_t* in, size_t size, uint8_t* out, size_t out_capa
     }
     out[out_pos++] = in[i];
     ++code;
-    if (code == 0xFF) {
+    if (code == 0xFF && i + 1 < size) {
+      // A full block of 254 bytes ends without an implied zero; a new block starts only if
+      // more data follows.
       out[code_pos] = code;
       code_pos = out_pos++;
       code = 1;

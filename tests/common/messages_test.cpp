@@ -1,0 +1,321 @@
+// Every message: encode -> frame -> streaming decode -> decode_message round trips, and every
+// out-of-range field or wrong body size rejected on both the encode and the decode side.
+#include "autoseal/messages.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace autoseal {
+namespace {
+
+using Bytes = std::vector<uint8_t>;
+
+template <typename M>
+Bytes wire_of(const M& m, uint8_t seq = 0x21) {
+  Bytes out(kMaxWireFrameSize);
+  out.resize(encode_message(m, seq, out.data(), out.size()));
+  return out;
+}
+
+// Decodes one wire frame into M; returns the DecodeResult (kWrongType when no frame came).
+template <typename M>
+DecodeResult round_trip(const Bytes& wire, M* out, uint8_t* seq = nullptr) {
+  FrameDecoder d;
+  for (uint8_t b : wire) {
+    if (d.push(b) == FrameStatus::kFrame) {
+      if (seq) *seq = d.seq();
+      return decode_message(d, out);
+    }
+  }
+  return DecodeResult::kWrongType;
+}
+
+// The raw body bytes of a message, to be tampered with.
+template <typename M>
+Bytes body_of(const M& m) {
+  uint8_t body[kMaxBodySize];
+  ByteWriter w(body, sizeof body);
+  write_body(m, w);
+  return Bytes(body, body + w.size());
+}
+
+template <typename M>
+DecodeResult decode_body(const Bytes& body, M* out) {
+  return decode_message(static_cast<uint8_t>(M::kType), body.data(), body.size(), out);
+}
+
+HelloMsg sample_hello() {
+  HelloMsg m{};
+  m.protocol_version = kProtocolVersion;
+  m.firmware_major = 1;
+  m.firmware_minor = 2;
+  m.firmware_patch = 3;
+  m.session_id = 0xC0FFEE01;
+  m.queue_capacity = 512;
+  m.counts_per_step = 480;
+  m.step_um = 1250;
+  m.max_codes_per_frame = kMaxCodesPerFrame;
+  m.reset_cause = ResetCause::kExternal;
+  return m;
+}
+
+AckMsg sample_ack() {
+  return AckMsg{0xC0FFEE01, 7, ControllerState::kRunning, 1000, 900, 412};
+}
+
+StatusMsg sample_status() {
+  StatusMsg m{};
+  m.session_id = 0xC0FFEE01;
+  m.state = ControllerState::kHold;
+  m.fault = FaultCode::kNone;
+  m.hold_reason = HoldReason::kLinkLost;
+  m.done_index = 500;
+  m.next_index = 800;
+  m.end_index = 1016;
+  m.position_x_steps = -12;
+  m.position_y_steps = 345;
+  m.encoder_x = -5760;
+  m.encoder_y = 165600;
+  m.queue_used = 300;
+  m.underruns = 2;
+  m.link = {1000, 3, 4, 5, 6};
+  return m;
+}
+
+CodesMsg codes_of(uint32_t first, const std::vector<int>& values) {
+  CodesMsg m{};
+  m.first_index = first;
+  for (int v : values) EXPECT_TRUE(m.push(direction_code_from_value(static_cast<uint8_t>(v))));
+  return m;
+}
+
+TEST(Messages, HelloRoundTrip) {
+  HelloMsg out{};
+  uint8_t seq = 0;
+  ASSERT_EQ(round_trip(wire_of(sample_hello(), 0x42), &out, &seq), DecodeResult::kOk);
+  EXPECT_EQ(seq, 0x42);
+  const HelloMsg in = sample_hello();
+  EXPECT_EQ(out.protocol_version, in.protocol_version);
+  EXPECT_EQ(out.firmware_minor, 2);
+  EXPECT_EQ(out.session_id, in.session_id);
+  EXPECT_EQ(out.queue_capacity, 512);
+  EXPECT_EQ(out.counts_per_step, 480);
+  EXPECT_EQ(out.step_um, 1250);
+  EXPECT_EQ(out.max_codes_per_frame, kMaxCodesPerFrame);
+  EXPECT_EQ(out.reset_cause, ResetCause::kExternal);
+}
+
+TEST(Messages, HelloBodyLayoutIsLittleEndian) {
+  const Bytes body = body_of(sample_hello());
+  const Bytes expected = {0x01, 0x01, 0x02, 0x03, 0x01, 0xEE, 0xFF, 0xC0, 0x00, 0x02,
+                          0xE0, 0x01, 0xE2, 0x04, 0xF0, 0x02};
+  EXPECT_EQ(body, expected);
+}
+
+TEST(Messages, AckNakStartRoundTrip) {
+  AckMsg ack{};
+  ASSERT_EQ(round_trip(wire_of(sample_ack()), &ack), DecodeResult::kOk);
+  EXPECT_EQ(ack.session_id, 0xC0FFEE01u);
+  EXPECT_EQ(ack.acked_seq, 7);
+  EXPECT_EQ(ack.state, ControllerState::kRunning);
+  EXPECT_EQ(ack.next_index, 1000u);
+  EXPECT_EQ(ack.done_index, 900u);
+  EXPECT_EQ(ack.credit, 412);
+
+  NakMsg nak{};
+  ASSERT_EQ(round_trip(wire_of(NakMsg{5, 9, NakReason::kGap, 77}), &nak), DecodeResult::kOk);
+  EXPECT_EQ(nak.reason, NakReason::kGap);
+  EXPECT_EQ(nak.rejected_seq, 9);
+  EXPECT_EQ(nak.next_index, 77u);
+
+  StartMsg start{};
+  ASSERT_EQ(round_trip(wire_of(StartMsg{100, 1016}), &start), DecodeResult::kOk);
+  EXPECT_EQ(start.first_index, 100u);
+  EXPECT_EQ(start.end_index, 1016u);
+}
+
+TEST(Messages, StatusRoundTrip) {
+  StatusMsg out{};
+  ASSERT_EQ(round_trip(wire_of(sample_status()), &out), DecodeResult::kOk);
+  const StatusMsg in = sample_status();
+  EXPECT_EQ(out.state, in.state);
+  EXPECT_EQ(out.hold_reason, HoldReason::kLinkLost);
+  EXPECT_EQ(out.done_index, 500u);
+  EXPECT_EQ(out.next_index, 800u);
+  EXPECT_EQ(out.end_index, 1016u);
+  EXPECT_EQ(out.position_x_steps, -12);
+  EXPECT_EQ(out.position_y_steps, 345);
+  EXPECT_EQ(out.encoder_x, -5760);
+  EXPECT_EQ(out.encoder_y, 165600);
+  EXPECT_EQ(out.queue_used, 300);
+  EXPECT_EQ(out.underruns, 2);
+  EXPECT_EQ(out.link.frames_ok, 1000);
+  EXPECT_EQ(out.link.naks_sent, 6);
+}
+
+TEST(Messages, EmptyMessagesRoundTripAndRefuseABody) {
+  auto check = [](auto msg) {
+    using M = decltype(msg);
+    M out{};
+    EXPECT_EQ(round_trip(wire_of(msg), &out), DecodeResult::kOk) << message_type_name(uint8_t(M::kType));
+    EXPECT_EQ(decode_body(Bytes{0}, &out), DecodeResult::kBadLength);
+  };
+  check(ConnectMsg{});
+  check(PauseMsg{});
+  check(ResumeMsg{});
+  check(AbortMsg{});
+  check(HeartbeatMsg{});
+  check(ClearFaultMsg{});
+  check(GetStatusMsg{});
+}
+
+TEST(Messages, CodesPackTwoPerByteHighNibbleFirst) {
+  const CodesMsg m = codes_of(0x01020304, {3, 3, 2, 3, 4});
+  const Bytes body = body_of(m);
+  const Bytes expected = {0x04, 0x03, 0x02, 0x01, 5, 0x33, 0x23, 0x40};
+  EXPECT_EQ(body, expected);
+  CodesMsg out{};
+  ASSERT_EQ(round_trip(wire_of(m), &out), DecodeResult::kOk);
+  ASSERT_EQ(out.count, 5);
+  EXPECT_EQ(out.first_index, 0x01020304u);
+  const int want[] = {3, 3, 2, 3, 4};
+  for (uint8_t i = 0; i < 5; ++i) EXPECT_EQ(to_value(out.code_at(i)), want[i]);
+}
+
+TEST(Messages, CodesRoundTripEveryCountUpToTheMaximum) {
+  std::mt19937 rng(5);
+  for (int count = 1; count <= kMaxCodesPerFrame; ++count) {
+    std::vector<int> values(static_cast<size_t>(count));
+    for (auto& v : values) v = static_cast<int>(rng() % 9);
+    const CodesMsg m = codes_of(static_cast<uint32_t>(rng()) & 0x7FFFFFFF, values);
+    const Bytes wire = wire_of(m);
+    ASSERT_FALSE(wire.empty()) << count;
+    ASSERT_LE(wire.size(), kMaxWireFrameSize);
+    CodesMsg out{};
+    ASSERT_EQ(round_trip(wire, &out), DecodeResult::kOk) << count;
+    ASSERT_EQ(out.count, count);
+    for (uint8_t i = 0; i < out.count; ++i) ASSERT_EQ(to_value(out.code_at(i)), values[i]);
+  }
+  CodesMsg full = codes_of(0, std::vector<int>(kMaxCodesPerFrame, 2));
+  EXPECT_FALSE(full.push(DirectionCode::kNorth)) << "a full frame takes no more codes";
+}
+
+TEST(Messages, CodesOutOfRangeFieldsAreRejected) {
+  CodesMsg out{};
+  Bytes body = body_of(codes_of(10, {1, 2, 3}));
+  Bytes bad = body;
+  bad[5] = 0x92;  // a 9
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadField);
+  bad = body;
+  bad[6] = 0x3F;  // padding nibble not zero
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadField);
+  bad = body;
+  bad[4] = 0;  // count 0
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadField);
+  bad = body;
+  bad[4] = kMaxCodesPerFrame + 1;
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadField);
+  bad = body;
+  bad[4] = 5;  // count says 5 codes, 2 bytes hold 4 at most
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadLength);
+  bad = body;
+  bad.push_back(0);
+  EXPECT_EQ(decode_body(bad, &out), DecodeResult::kBadLength);
+  EXPECT_EQ(decode_body(Bytes{1, 2, 3}, &out), DecodeResult::kBadLength);
+  // Indices that would wrap past 2^32.
+  const CodesMsg wrap = codes_of(0xFFFFFFFE, {2, 2, 2});
+  EXPECT_FALSE(is_valid(wrap));
+  EXPECT_EQ(decode_body(body_of(wrap), &out), DecodeResult::kBadField);
+  EXPECT_TRUE(wire_of(wrap).empty()) << "the encoder refuses it too";
+}
+
+TEST(Messages, EveryOutOfRangeHelloFieldIsRejected) {
+  HelloMsg out{};
+  auto with = [](auto change) {
+    HelloMsg m = sample_hello();
+    change(m);
+    return m;
+  };
+  const std::vector<HelloMsg> bad = {
+      with([](HelloMsg& m) { m.session_id = 0; }),
+      with([](HelloMsg& m) { m.queue_capacity = 0; }),
+      with([](HelloMsg& m) { m.counts_per_step = 0; }),
+      with([](HelloMsg& m) { m.step_um = 0; }),
+      with([](HelloMsg& m) { m.max_codes_per_frame = 0; }),
+      with([](HelloMsg& m) { m.max_codes_per_frame = kMaxCodesPerFrame + 1; }),
+      with([](HelloMsg& m) { m.reset_cause = static_cast<ResetCause>(kResetCauseCount); }),
+  };
+  for (const HelloMsg& m : bad) {
+    EXPECT_TRUE(wire_of(m).empty());
+    EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
+  }
+  Bytes body = body_of(sample_hello());
+  body.pop_back();
+  EXPECT_EQ(decode_body(body, &out), DecodeResult::kBadLength);
+}
+
+TEST(Messages, EveryOutOfRangeAckNakStatusStartFieldIsRejected) {
+  AckMsg ack = sample_ack();
+  ack.state = static_cast<ControllerState>(kControllerStateCount);
+  AckMsg ack_out{};
+  EXPECT_EQ(decode_body(body_of(ack), &ack_out), DecodeResult::kBadField);
+  ack = sample_ack();
+  ack.done_index = ack.next_index + 1;  // executed more than received
+  EXPECT_EQ(decode_body(body_of(ack), &ack_out), DecodeResult::kBadField);
+  ack = sample_ack();
+  ack.session_id = 0;
+  EXPECT_EQ(decode_body(body_of(ack), &ack_out), DecodeResult::kBadField);
+
+  NakMsg nak_out{};
+  EXPECT_EQ(decode_body(body_of(NakMsg{1, 0, static_cast<NakReason>(0), 0}), &nak_out),
+            DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(body_of(NakMsg{1, 0, static_cast<NakReason>(kNakReasonCount), 0}), &nak_out),
+            DecodeResult::kBadField);
+
+  StatusMsg status_out{};
+  StatusMsg s = sample_status();
+  s.fault = static_cast<FaultCode>(kFaultCodeCount);
+  EXPECT_EQ(decode_body(body_of(s), &status_out), DecodeResult::kBadField);
+  s = sample_status();
+  s.hold_reason = static_cast<HoldReason>(kHoldReasonCount);
+  EXPECT_EQ(decode_body(body_of(s), &status_out), DecodeResult::kBadField);
+  s = sample_status();
+  s.state = ControllerState::kFault;  // FAULT without a fault code
+  EXPECT_EQ(decode_body(body_of(s), &status_out), DecodeResult::kBadField);
+  s.fault = FaultCode::kStallX;
+  EXPECT_EQ(decode_body(body_of(s), &status_out), DecodeResult::kOk);
+
+  StartMsg start_out{};
+  EXPECT_EQ(decode_body(body_of(StartMsg{10, 10}), &start_out), DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(body_of(StartMsg{11, 10}), &start_out), DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(Bytes(7, 0), &start_out), DecodeResult::kBadLength);
+}
+
+TEST(Messages, WrongTypeIsReportedNotMisread) {
+  AckMsg out{};
+  const Bytes body = body_of(sample_hello());
+  EXPECT_EQ(decode_message(static_cast<uint8_t>(MessageType::kHello), body.data(), body.size(), &out),
+            DecodeResult::kWrongType);
+}
+
+TEST(Messages, TypeRangesAndNames) {
+  for (int t = 0; t < 256; ++t) {
+    const auto type = static_cast<uint8_t>(t);
+    const bool host = t >= 0x01 && t <= 0x09;
+    const bool controller = t >= 0x81 && t <= 0x84;
+    EXPECT_EQ(is_host_message(type), host) << t;
+    EXPECT_EQ(is_controller_message(type), controller) << t;
+    EXPECT_EQ(std::strcmp(message_type_name(type), "UNKNOWN") != 0, host || controller) << t;
+  }
+}
+
+TEST(Messages, EncodeRefusesASmallBuffer) {
+  uint8_t out[8];
+  EXPECT_EQ(encode_message(sample_status(), 1, out, sizeof out), 0u);
+}
+
+}  // namespace
+}  // namespace autoseal
