@@ -1,0 +1,121 @@
+// Keeps docs/protocol.md true: every worked example in it is re-encoded here from the same field
+// values and must appear in the document byte for byte, as a line "wire: XX XX ...".
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "autoseal/messages.h"
+
+#ifndef AUTOSEAL_PROTOCOL_DOC
+#error "AUTOSEAL_PROTOCOL_DOC must name docs/protocol.md"
+#endif
+
+namespace autoseal {
+namespace {
+
+template <typename M>
+std::string wire_line(const M& m, uint8_t seq) {
+  uint8_t out[kMaxWireFrameSize];
+  const size_t n = encode_message(m, seq, out, sizeof out);
+  std::string line = "wire:";
+  for (size_t i = 0; i < n; ++i) {
+    char hex[4];
+    std::snprintf(hex, sizeof hex, " %02X", out[i]);
+    line += hex;
+  }
+  return line;
+}
+
+std::string document() {
+  std::ifstream in(AUTOSEAL_PROTOCOL_DOC);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Example {
+  const char* name;
+  std::string line;
+};
+
+std::vector<Example> examples() {
+  HelloMsg hello{};
+  hello.protocol_version = kProtocolVersion;
+  hello.firmware_major = 0;
+  hello.firmware_minor = 2;
+  hello.firmware_patch = 0;
+  hello.session_id = 0x5EA10001;
+  hello.queue_capacity = 512;
+  hello.counts_per_step = 480;
+  hello.step_um = 1250;
+  hello.max_codes_per_frame = kMaxCodesPerFrame;
+  hello.reset_cause = ResetCause::kExternal;
+
+  CodesMsg codes{};
+  codes.first_index = 0;
+  for (int v : {3, 3, 2, 3, 4}) codes.push(direction_code_from_value(static_cast<uint8_t>(v)));
+
+  StatusMsg status{};
+  status.session_id = 0x5EA10001;
+  status.state = ControllerState::kFault;
+  status.fault = FaultCode::kEmergencyStop;
+  status.hold_reason = HoldReason::kNone;
+  status.done_index = 37;
+  status.next_index = 240;
+  status.end_index = 1016;
+  status.position_x_steps = 12;
+  status.position_y_steps = 25;
+  status.encoder_x = 5760;
+  status.encoder_y = 12000;
+  status.queue_used = 203;
+  status.underruns = 0;
+  status.link = {41, 0, 1, 0, 1};
+
+  return {
+      {"CONNECT", wire_line(ConnectMsg{}, 0x00)},
+      {"HELLO", wire_line(hello, 0x00)},
+      {"START", wire_line(StartMsg{0, 1016}, 0x01)},
+      {"CODES", wire_line(codes, 0x02)},
+      {"ACK", wire_line(AckMsg{0x5EA10001, 0x02, ControllerState::kRunning, 5, 0, 507}, 0x01)},
+      {"NAK", wire_line(NakMsg{0x5EA10001, 0x07, NakReason::kGap, 240}, 0x02)},
+      {"HEARTBEAT", wire_line(HeartbeatMsg{}, 0x05)},
+      {"PAUSE", wire_line(PauseMsg{}, 0x06)},
+      {"RESUME", wire_line(ResumeMsg{}, 0x07)},
+      {"ABORT", wire_line(AbortMsg{}, 0x08)},
+      {"CLEAR_FAULT", wire_line(ClearFaultMsg{}, 0x09)},
+      {"GET_STATUS", wire_line(GetStatusMsg{}, 0x0A)},
+      {"STATUS", wire_line(status, 0x03)},
+  };
+}
+
+TEST(ProtocolDoc, EveryWorkedExampleMatchesTheEncoder) {
+  const std::string doc = document();
+  ASSERT_FALSE(doc.empty()) << "cannot read " << AUTOSEAL_PROTOCOL_DOC;
+  for (const Example& e : examples()) {
+    EXPECT_NE(doc.find(e.line + "\n"), std::string::npos)
+        << e.name << ": docs/protocol.md should show\n" << e.line;
+  }
+}
+
+TEST(ProtocolDoc, StatesLimitsAndTypesAreTheCodes) {
+  const std::string doc = document();
+  const std::vector<std::string> facts = {
+      "| 0x01 | CONNECT", "| 0x02 | START", "| 0x03 | CODES", "| 0x04 | PAUSE",
+      "| 0x05 | RESUME", "| 0x06 | ABORT", "| 0x07 | HEARTBEAT", "| 0x08 | CLEAR_FAULT",
+      "| 0x09 | GET_STATUS", "| 0x81 | HELLO", "| 0x82 | ACK", "| 0x83 | NAK", "| 0x84 | STATUS",
+      "| 0 | IDLE", "| 1 | RUNNING", "| 2 | STOPPING", "| 3 | HOLD", "| 4 | FAULT",
+      "max body " + std::to_string(kMaxBodySize) + " bytes",
+      "max " + std::to_string(kMaxCodesPerFrame) + " codes per frame",
+      "protocol version " + std::to_string(kProtocolVersion),
+  };
+  for (const std::string& fact : facts) {
+    EXPECT_NE(doc.find(fact), std::string::npos) << "docs/protocol.md lacks: " << fact;
+  }
+}
+
+}  // namespace
+}  // namespace autoseal
