@@ -1,0 +1,51 @@
+// The job's code queue: direction codes held by absolute index, nibble-packed, fixed capacity.
+// It holds the codes [done_index, next_index): queued but not yet executed. Main loop only.
+#ifndef AUTOSEAL_CORE_CODE_QUEUE_H
+#define AUTOSEAL_CORE_CODE_QUEUE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "autoseal/direction_code.h"
+
+#ifndef AUTOSEAL_QUEUE_CAPACITY
+// 512 codes = 256 bytes of RAM; 23 s of motion at full speed, refilled in well under a second at
+// 115200 baud.
+#define AUTOSEAL_QUEUE_CAPACITY 512
+#endif
+
+namespace autoseal {
+namespace core {
+
+class CodeQueue {
+ public:
+  static constexpr uint16_t kCapacity = AUTOSEAL_QUEUE_CAPACITY;
+  static_assert(kCapacity >= 2 && kCapacity <= 32768 && (kCapacity & (kCapacity - 1)) == 0,
+                "AUTOSEAL_QUEUE_CAPACITY must be a power of two in 2..32768");
+
+  // Empties the queue; the next code pushed gets index `first_index`.
+  void reset(uint32_t first_index);
+
+  uint32_t done_index() const { return done_; }
+  uint32_t next_index() const { return next_; }
+  uint16_t used() const { return static_cast<uint16_t>(next_ - done_); }
+  uint16_t free_space() const { return static_cast<uint16_t>(kCapacity - used()); }
+  bool empty() const { return next_ == done_; }
+
+  // Appends the code with index next_index(); false when full.
+  bool push(DirectionCode code);
+  // The code with absolute index `index`; the caller keeps done_index() <= index < next_index().
+  DirectionCode at(uint32_t index) const;
+  // Marks the oldest code executed; false when empty.
+  bool pop();
+
+ private:
+  uint8_t packed_[kCapacity / 2] = {};
+  uint32_t done_ = 0;
+  uint32_t next_ = 0;
+};
+
+}  // namespace core
+}  // namespace autoseal
+
+#endif  // AUTOSEAL_CORE_CODE_QUEUE_H

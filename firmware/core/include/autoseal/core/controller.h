@@ -1,0 +1,153 @@
+// The controller: protocol endpoint, job state machine, code queue, motion and safety, for one
+// robot. Portable: no I/O of its own; a board feeds it through board.h. Both entry points run in
+// the main loop, never in an interrupt: control_tick() at the fixed control rate, service() as
+// often as the loop comes round (it drains the RX ring, answers frames and fills the TX ring).
+#ifndef AUTOSEAL_CORE_CONTROLLER_H
+#define AUTOSEAL_CORE_CONTROLLER_H
+
+#include <stdint.h>
+
+#include "autoseal/core/board.h"
+#include "autoseal/core/code_queue.h"
+#include "autoseal/core/controller_config.h"
+#include "autoseal/core/motion.h"
+#include "autoseal/frame.h"
+#include "autoseal/messages.h"
+
+namespace autoseal {
+namespace core {
+
+constexpr uint8_t kFirmwareMajor = 0;
+constexpr uint8_t kFirmwareMinor = 2;
+constexpr uint8_t kFirmwarePatch = 0;
+
+// One executed code, as the simulator's trace records it. Positions from the job origin.
+struct CodeDone {
+  uint32_t index;
+  DirectionCode code;
+  LatticePoint target;     // lattice point after this code, in steps
+  int32_t measured_x;      // carriage position when the code completed, in counts
+  int32_t measured_y;
+  uint32_t tick;           // control ticks since boot
+};
+using CodeDoneObserver = void (*)(void* context, const CodeDone& done);
+
+class Controller {
+ public:
+  Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config);
+
+  // Power-on or reset: motors off, IDLE, queue empty, HELLO queued for sending.
+  void boot(uint32_t session_id, ResetCause cause);
+
+  // The fixed-rate loop: safety checks, reference, servo. Returns what the motors and valve get.
+  ActuatorCommand control_tick(const SensorSample& in);
+
+  // Drains received bytes, answers complete frames, sends pending HELLO/STATUS. Never blocks; it
+  // stops reading while the TX ring lacks room for a worst-case reply, so no reply is dropped.
+  void service();
+
+  // Host-side observer for executed codes (the trace); null to switch off.
+  void set_code_done_observer(CodeDoneObserver observer, void* context) {
+    observer_ = observer;
+    observer_context_ = context;
+  }
+
+  ControllerState state() const { return state_; }
+  FaultCode fault() const { return fault_; }
+  HoldReason hold_reason() const { return hold_reason_; }
+  uint32_t session_id() const { return session_id_; }
+  uint32_t ticks() const { return tick_; }
+  const CodeQueue& queue() const { return queue_; }
+  uint32_t end_index() const { return end_index_; }
+  uint16_t underruns() const { return underruns_; }
+  const LinkCounters& link() const { return link_; }
+  const ControllerConfig& config() const { return config_; }
+  HelloMsg hello() const;
+  StatusMsg status() const;
+
+  // Motion observers, relative to the job origin (for stats and tests).
+  int32_t reference_x_q8() const { return reference_.position_x_q8(); }
+  int32_t reference_y_q8() const { return reference_.position_y_q8(); }
+  int32_t measured_x() const { return sample_.encoder_x - origin_x_; }
+  int32_t measured_y() const { return sample_.encoder_y - origin_y_; }
+  int32_t following_error_x_q8() const { return servo_x_.error_q8(); }
+  int32_t following_error_y_q8() const { return servo_y_.error_q8(); }
+  bool reference_moving() const { return reference_.moving(); }
+  LatticePoint done_position() const { return done_position_; }
+
+ private:
+  void handle_frame(FrameStatus status);
+  void handle_command(uint8_t type, uint8_t seq);
+  bool execute_command(uint8_t type, NakReason* reason);
+  void handle_codes(uint8_t seq);
+
+  void start_job(const StartMsg& start);
+  void end_job();
+  void enter_state(ControllerState state);
+  void enter_fault(FaultCode fault);
+  ActuatorCommand run_motion();
+  void complete_codes();
+  bool code_reached(DirectionCode code, LatticePoint target, bool settle) const;
+  bool stalled(uint16_t* ticks, int16_t drive, int32_t counts, int32_t* last_counts) const;
+
+  void send_ack(uint8_t seq);
+  void send_nak(uint8_t seq, NakReason reason);
+  void send_status();
+  void send_hello();
+  template <typename Message>
+  void send(const Message& message);
+
+  SerialRx& rx_;
+  SerialTx& tx_;
+  ControllerConfig config_;
+  uint16_t counts_per_step_;
+
+  FrameDecoder decoder_;
+  CodeQueue queue_;
+  PathReference reference_;
+  AxisServo servo_x_;
+  AxisServo servo_y_;
+  CodeDoneObserver observer_ = nullptr;
+  void* observer_context_ = nullptr;
+
+  ControllerState state_ = ControllerState::kIdle;
+  FaultCode fault_ = FaultCode::kNone;
+  HoldReason hold_reason_ = HoldReason::kNone;
+  ResetCause reset_cause_ = ResetCause::kUnknown;
+  uint32_t session_id_ = 1;
+  uint32_t tick_ = 0;
+  SensorSample sample_ = {0, 0, false};
+
+  // Job.
+  uint32_t end_index_ = 0;
+  uint32_t first_index_ = 0;
+  int32_t origin_x_ = 0;
+  int32_t origin_y_ = 0;
+  LatticePoint done_position_ = {0, 0};
+  uint16_t underruns_ = 0;
+  bool in_underrun_ = false;
+
+  // Safety.
+  uint32_t last_rx_tick_ = 0;
+  uint16_t stall_ticks_x_ = 0;
+  uint16_t stall_ticks_y_ = 0;
+  int32_t stall_counts_x_ = 0;
+  int32_t stall_counts_y_ = 0;
+  int16_t drive_x_ = 0;
+  int16_t drive_y_ = 0;
+
+  // Protocol.
+  uint8_t tx_seq_ = 0;
+  uint8_t last_command_type_ = 0;  // 0: none executed since boot
+  uint8_t last_command_seq_ = 0;
+  uint32_t last_corrupt_nak_tick_ = 0;
+  bool corrupt_nak_sent_ = false;
+  bool hello_pending_ = false;
+  bool status_pending_ = false;
+  LinkCounters link_ = {};
+};
+
+}  // namespace core
+}  // namespace autoseal
+
+#endif  // AUTOSEAL_CORE_CONTROLLER_H

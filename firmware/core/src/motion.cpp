@@ -1,0 +1,172 @@
+#include "autoseal/core/motion.h"
+
+namespace autoseal {
+namespace core {
+
+namespace {
+
+int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
+int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
+int32_t abs32(int32_t a) { return a < 0 ? -a : a; }
+int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// v_limit^2 + 2 * a * distance, saturated: the top speed now that still allows slowing to
+// v_limit over `distance`.
+int32_t reachable_speed(int32_t v_limit, int32_t accel, int32_t distance) {
+  if (distance < 0) distance = 0;
+  const uint32_t v2 = static_cast<uint32_t>(v_limit) * static_cast<uint32_t>(v_limit);
+  const uint32_t room = UINT32_MAX - v2;
+  const uint32_t a2 = 2u * static_cast<uint32_t>(accel);
+  const uint32_t d = static_cast<uint32_t>(distance);
+  const uint32_t brake = (a2 != 0 && d > room / a2) ? room : a2 * d;
+  return static_cast<int32_t>(isqrt32(v2 + brake));
+}
+
+}  // namespace
+
+uint32_t isqrt32(uint32_t value) {
+  uint32_t root = 0;
+  uint32_t bit = 1ul << 30;
+  while (bit > value) bit >>= 2;
+  while (bit != 0) {
+    if (value >= root + bit) {
+      value -= root + bit;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  return root;
+}
+
+int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const ControllerConfig& config) {
+  if (!config.blend || from == DirectionCode::kStop || to == DirectionCode::kStop) {
+    return 0;
+  }
+  const StepDelta a = delta_of(from);
+  const StepDelta b = delta_of(to);
+  const int32_t change = max32(abs32(a.dx - b.dx), abs32(a.dy - b.dy));
+  if (change == 0) {
+    return config.cruise_speed_q8;
+  }
+  return min32(config.cruise_speed_q8, config.junction_dv_q8 / change);
+}
+
+void PathReference::reset(uint32_t first_index, uint16_t counts_per_step) {
+  index_ = first_index;
+  segment_start_ = {0, 0};
+  progress_q8_ = 0;
+  speed_q8_ = 0;
+  direction_x_ = 0;
+  direction_y_ = 0;
+  counts_per_step_ = counts_per_step;
+}
+
+int32_t PathReference::segment_length_q8(DirectionCode code) const {
+  return code == DirectionCode::kStop ? 0 : counts_per_step_ * 256;
+}
+
+int32_t PathReference::position_x_q8() const {
+  return segment_start_.x * counts_per_step_ * 256 + direction_x_ * progress_q8_;
+}
+
+int32_t PathReference::position_y_q8() const {
+  return segment_start_.y * counts_per_step_ * 256 + direction_y_ * progress_q8_;
+}
+
+void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool stop,
+                         const ControllerConfig& config) {
+  if (index_ >= available_end) {
+    speed_q8_ = 0;
+    direction_x_ = 0;
+    direction_y_ = 0;
+    return;
+  }
+  DirectionCode current = queue.at(index_);
+  if (stop) {
+    speed_q8_ = max32(speed_q8_ - config.accel_q8, 0);
+  } else {
+    int32_t allowed = config.cruise_speed_q8;
+    int32_t distance = segment_length_q8(current) - progress_q8_;
+    DirectionCode previous = current;
+    uint8_t seen = 1;
+    for (uint32_t next = index_ + 1;; ++next, ++seen) {
+      const bool available = next < available_end && seen < kLookahead;
+      const DirectionCode following = available ? queue.at(next) : DirectionCode::kStop;
+      const int32_t limit = available ? junction_speed_limit(previous, following, config) : 0;
+      allowed = min32(allowed, reachable_speed(limit, config.accel_q8, distance));
+      if (!available) break;
+      distance += segment_length_q8(following);
+      previous = following;
+    }
+    allowed = max32(allowed, config.min_speed_q8);
+    speed_q8_ = min32(speed_q8_ + config.accel_q8, allowed);
+  }
+  progress_q8_ += speed_q8_;
+  // Pass every segment the reference finished this tick (several only for zero-length stops).
+  while (progress_q8_ >= segment_length_q8(current)) {
+    const StepDelta d = delta_of(current);
+    progress_q8_ -= segment_length_q8(current);
+    segment_start_.x += d.dx;
+    segment_start_.y += d.dy;
+    ++index_;
+    if (index_ >= available_end) {
+      // At the end of what may be run: rest exactly on the lattice point.
+      progress_q8_ = 0;
+      speed_q8_ = 0;
+      direction_x_ = 0;
+      direction_y_ = 0;
+      return;
+    }
+    current = queue.at(index_);
+  }
+  direction_x_ = delta_of(current).dx;
+  direction_y_ = delta_of(current).dy;
+  if (speed_q8_ == 0 && progress_q8_ == 0) {
+    direction_x_ = 0;
+    direction_y_ = 0;
+  }
+}
+
+void AxisServo::reset(int32_t measured_counts) {
+  last_counts_ = measured_counts;
+  velocity_q8_ = 0;
+  integral_q8_ = 0;
+  error_q8_ = 0;
+}
+
+int16_t AxisServo::update(int32_t reference_q8, int32_t reference_velocity_q8,
+                          int32_t measured_counts, const ControllerConfig& config) {
+  const int32_t raw_velocity_q8 = (measured_counts - last_counts_) * 256;
+  last_counts_ = measured_counts;
+  velocity_q8_ = (3 * velocity_q8_ + raw_velocity_q8) / 4;
+
+  // Errors beyond +-512 counts are a fault a tick later anyway; the clamp keeps products in range.
+  const int32_t kErrorClamp = 512L * 256;
+  error_q8_ = reference_q8 - measured_counts * 256;
+  const int32_t error = clamp32(error_q8_, -kErrorClamp, kErrorClamp);
+  const bool holding = reference_velocity_q8 == 0 &&
+                       abs32(error) <= config.hold_deadband_counts * 256;
+
+  int32_t out_q8 = (config.ff_q8 * reference_velocity_q8) / 256;
+  out_q8 += holding ? 0 : (config.kp_q8 * error) / 256;
+  out_q8 += (config.kd_q8 * (reference_velocity_q8 - velocity_q8_)) / 256;
+  if (reference_velocity_q8 > 0) out_q8 += config.friction_ff_pwm * 256;
+  if (reference_velocity_q8 < 0) out_q8 -= config.friction_ff_pwm * 256;
+
+  const int32_t limit_q8 = static_cast<int32_t>(kPwmMax) * 256;
+  const int32_t unclamped = out_q8 + integral_q8_;
+  const bool saturated_with_error = (unclamped >= limit_q8 && error > 0) ||
+                                    (unclamped <= -limit_q8 && error < 0);
+  if (!holding && !saturated_with_error) {
+    const int32_t integral_limit = config.integral_limit_pwm * 256;
+    integral_q8_ = clamp32(integral_q8_ + (config.ki_q8 * error) / 256, -integral_limit,
+                           integral_limit);
+  }
+  const int32_t pwm = clamp32((out_q8 + integral_q8_) / 256, -kPwmMax, kPwmMax);
+  return static_cast<int16_t>(pwm);
+}
+
+}  // namespace core
+}  // namespace autoseal
