@@ -1,6 +1,7 @@
 # sealfw.elf / sealfw.hex for the Arduino Mega 2560, and `flash` to write it with avrdude.
-add_executable(sealfw.elf main.cpp)
-target_link_libraries(sealfw.elf PRIVATE autoseal_common)
+add_executable(sealfw.elf main.cpp board.cpp)
+target_link_libraries(sealfw.elf PRIVATE autoseal_core)
+target_include_directories(sealfw.elf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sealfw.elf PRIVATE -std=gnu++14)
 autoseal_warnings(sealfw.elf)
 target_link_options(sealfw.elf PRIVATE -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/sealfw.map)

@@ -1,0 +1,332 @@
+#include "board.h"
+
+#include <avr/eeprom.h>
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/wdt.h>
+#include <util/atomic.h>
+
+#include "autoseal/core/controller_config.h"
+#include "pins.h"
+
+namespace autoseal {
+namespace mega2560 {
+
+namespace {
+
+// Register access by the port letters of pins.h, folded to single instructions at compile time.
+template <char P>
+struct Port;
+template <>
+struct Port<'A'> {
+  static volatile uint8_t& out() { return PORTA; }
+  static volatile uint8_t& dir() { return DDRA; }
+  static volatile uint8_t& in() { return PINA; }
+};
+template <>
+struct Port<'B'> {
+  static volatile uint8_t& out() { return PORTB; }
+  static volatile uint8_t& dir() { return DDRB; }
+  static volatile uint8_t& in() { return PINB; }
+};
+template <>
+struct Port<'D'> {
+  static volatile uint8_t& out() { return PORTD; }
+  static volatile uint8_t& dir() { return DDRD; }
+  static volatile uint8_t& in() { return PIND; }
+};
+template <>
+struct Port<'E'> {
+  static volatile uint8_t& out() { return PORTE; }
+  static volatile uint8_t& dir() { return DDRE; }
+  static volatile uint8_t& in() { return PINE; }
+};
+template <>
+struct Port<'H'> {
+  static volatile uint8_t& out() { return PORTH; }
+  static volatile uint8_t& dir() { return DDRH; }
+  static volatile uint8_t& in() { return PINH; }
+};
+
+constexpr uint8_t mask(const Pin& pin) { return static_cast<uint8_t>(1u << pin.bit); }
+
+#define PIN_PORT(pin) Port<(pin).port>
+
+template <typename P>
+void write(uint8_t bits, bool high) {
+  if (high) {
+    P::out() = static_cast<uint8_t>(P::out() | bits);
+  } else {
+    P::out() = static_cast<uint8_t>(P::out() & ~bits);
+  }
+}
+
+template <typename P>
+void make_output_low(uint8_t bits) {
+  write<P>(bits, false);
+  P::dir() = static_cast<uint8_t>(P::dir() | bits);
+}
+
+// Quadrature decoding: index (old state << 2 | new state), states as pins.h's sequence.
+// 0 for no change and for the impossible double step (both channels at once).
+inline uint8_t quadrature_state(uint8_t pins, uint8_t a_bit, uint8_t b_bit) {
+  const uint8_t a = static_cast<uint8_t>((pins >> a_bit) & 1);
+  const uint8_t b = static_cast<uint8_t>((pins >> b_bit) & 1);
+  return static_cast<uint8_t>((a << 1) | b);
+}
+
+const int8_t kQuadratureDelta[16] = {0, -1, 1, 0, 1, 0, 0, -1, -1, 0, 0, 1, 0, 1, -1, 0};
+
+static_assert(kMotorXIn1.port == 'A' && kMotorXIn2.port == 'A' && kMotorYIn3.port == 'A' &&
+                  kMotorYIn4.port == 'A',
+              "direction pins share PORTA");
+static_assert(kMotorXEnable.port == 'H' && kMotorXEnable.bit == 3, "ENA must be OC4A (PH3)");
+static_assert(kMotorYEnable.port == 'H' && kMotorYEnable.bit == 4, "ENB must be OC4B (PH4)");
+static_assert(kEncoderXA.port == 'E' && kEncoderXB.port == 'E', "X encoder on INT4/INT5");
+static_assert(kEncoderYA.port == 'D' && kEncoderYB.port == 'D', "Y encoder on INT2/INT3");
+
+core::SerialRx g_rx;
+core::SerialTx g_tx;
+volatile int32_t g_count_x;
+volatile int32_t g_count_y;
+uint8_t g_state_x;  // ISR-owned
+uint8_t g_state_y;
+volatile uint8_t g_tick_pending;
+volatile uint16_t g_missed_ticks;
+volatile uint16_t g_rx_dropped;  // ring full or UART overrun/framing error
+
+}  // namespace
+
+}  // namespace mega2560
+}  // namespace autoseal
+
+using namespace autoseal::mega2560;
+
+extern "C" uint8_t __heap_start;  // first byte after .bss: RAM the runtime did not touch
+
+// MCUSR as it was at reset; .noinit so the C runtime does not clear it after .init3 saved it.
+uint8_t g_mcusr_at_boot __attribute__((section(".noinit")));
+
+// Runs before the C runtime: keep MCUSR and stop a watchdog a watchdog reset left running (it
+// would reset the part again within 15 ms). Motors are already off: every pin is an input.
+extern "C" void autoseal_save_reset_cause() __attribute__((naked, used, section(".init3")));
+extern "C" void autoseal_save_reset_cause() {
+  g_mcusr_at_boot = MCUSR;
+  MCUSR = 0;
+  wdt_disable();
+}
+
+// --- interrupt handlers: they move bytes, count edges and set flags, nothing else ---------------
+
+ISR(USART0_RX_vect) {
+  const uint8_t status = UCSR0A;
+  const uint8_t byte = UDR0;
+  if ((status & (_BV(FE0) | _BV(DOR0))) != 0 || !g_rx.push(byte)) {
+    g_rx_dropped = static_cast<uint16_t>(g_rx_dropped + 1);
+  }
+}
+
+ISR(USART0_UDRE_vect) {
+  uint8_t byte;
+  if (g_tx.pop(&byte)) {
+    UDR0 = byte;
+  } else {
+    UCSR0B = static_cast<uint8_t>(UCSR0B & ~_BV(UDRIE0));
+  }
+}
+
+ISR(TIMER1_COMPA_vect) {
+  if (g_tick_pending) {
+    g_missed_ticks = static_cast<uint16_t>(g_missed_ticks + 1);
+  }
+  g_tick_pending = 1;
+}
+
+ISR(INT4_vect) {
+  const uint8_t pins = PINE;
+  const uint8_t state = quadrature_state(pins, kEncoderXA.bit, kEncoderXB.bit);
+  g_count_x += kQuadratureDelta[(g_state_x << 2) | state];
+  g_state_x = state;
+}
+ISR(INT5_vect, ISR_ALIASOF(INT4_vect));
+
+ISR(INT3_vect) {
+  const uint8_t pins = PIND;
+  const uint8_t state = quadrature_state(pins, kEncoderYA.bit, kEncoderYB.bit);
+  g_count_y += kQuadratureDelta[(g_state_y << 2) | state];
+  g_state_y = state;
+}
+ISR(INT2_vect, ISR_ALIASOF(INT3_vect));
+
+namespace autoseal {
+namespace mega2560 {
+
+void Board::init() {
+  // Motors off before anything else: enables and direction pins driven low.
+  make_output_low<PIN_PORT(kMotorXEnable)>(
+      static_cast<uint8_t>(mask(kMotorXEnable) | mask(kMotorYEnable)));
+  make_output_low<PIN_PORT(kMotorXIn1)>(static_cast<uint8_t>(
+      mask(kMotorXIn1) | mask(kMotorXIn2) | mask(kMotorYIn3) | mask(kMotorYIn4)));
+  make_output_low<PIN_PORT(kValve)>(mask(kValve));
+  make_output_low<PIN_PORT(kStatusLed)>(mask(kStatusLed));
+  write<PIN_PORT(kEmergencyStop)>(mask(kEmergencyStop), true);  // input with pull-up
+
+  // Encoders: inputs with pull-ups (open-collector encoders), any-edge interrupts INT2..INT5.
+  write<PIN_PORT(kEncoderXA)>(static_cast<uint8_t>(mask(kEncoderXA) | mask(kEncoderXB)), true);
+  write<PIN_PORT(kEncoderYA)>(static_cast<uint8_t>(mask(kEncoderYA) | mask(kEncoderYB)), true);
+  EICRA = _BV(ISC20) | _BV(ISC30);
+  EICRB = _BV(ISC40) | _BV(ISC50);
+  g_state_x = quadrature_state(PINE, kEncoderXA.bit, kEncoderXB.bit);
+  g_state_y = quadrature_state(PIND, kEncoderYA.bit, kEncoderYB.bit);
+  EIFR = _BV(INTF2) | _BV(INTF3) | _BV(INTF4) | _BV(INTF5);
+  EIMSK = _BV(INT2) | _BV(INT3) | _BV(INT4) | _BV(INT5);
+
+  // Timer4: fast PWM, TOP = ICR4 (mode 14), no prescaler: 25 kHz. Outputs connect on demand.
+  TCCR4A = _BV(WGM41);
+  TCCR4B = _BV(WGM43) | _BV(WGM42) | _BV(CS40);
+  ICR4 = kPwmTop;
+  OCR4A = 0;
+  OCR4B = 0;
+
+  // Timer1: CTC at 1 kHz (16 MHz / 64 / 250), the control tick.
+  TCCR1A = 0;
+  TCCR1B = _BV(WGM12) | _BV(CS11) | _BV(CS10);
+  OCR1A = static_cast<uint16_t>(kCpuHz / 64 / 1000 - 1);
+  TIMSK1 = _BV(OCIE1A);
+
+  // UART0, 8N1. U2X: UBRR = F_CPU / (8 * baud) - 1 = 16 (2.1 % error, as the Arduino core).
+  UCSR0A = _BV(U2X0);
+  const uint16_t ubrr = static_cast<uint16_t>(kCpuHz / (8UL * kSerialBaud) - 1);
+  UBRR0H = static_cast<uint8_t>(ubrr >> 8);
+  UBRR0L = static_cast<uint8_t>(ubrr);
+  UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
+  UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+
+  // ADC on for the session id's noise (AVcc reference, /128).
+  ADMUX = _BV(REFS0);
+  ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);
+
+  // A hung main loop resets the part; every pin then floats as an input, and the wiring's
+  // pull-downs on ENA/ENB keep the motors off (docs/wiring.md).
+  wdt_enable(WDTO_60MS);
+}
+
+ResetCause Board::reset_cause() const {
+  if (g_mcusr_at_boot & _BV(WDRF)) return ResetCause::kWatchdog;
+  if (g_mcusr_at_boot & _BV(BORF)) return ResetCause::kBrownOut;
+  if (g_mcusr_at_boot & _BV(EXTRF)) return ResetCause::kExternal;
+  if (g_mcusr_at_boot & _BV(PORF)) return ResetCause::kPowerOn;
+  return ResetCause::kUnknown;
+}
+
+uint32_t Board::make_session_id() {
+  uint32_t* const boot_counter = reinterpret_cast<uint32_t*>(0);
+  const uint32_t boots = eeprom_read_dword(boot_counter) + 1;
+  eeprom_update_dword(boot_counter, boots);
+
+  uint32_t id = 2166136261u ^ boots;
+  auto mix = [&id](uint8_t byte) { id = (id ^ byte) * 16777619u; };
+  const uint8_t* ram = &__heap_start;
+  for (uint8_t i = 0; i < 128; ++i) {
+    mix(ram[i]);
+  }
+  for (uint8_t i = 0; i < 8; ++i) {
+    ADCSRA = static_cast<uint8_t>(ADCSRA | _BV(ADSC));
+    while (ADCSRA & _BV(ADSC)) {
+    }
+    mix(ADCL);
+    (void)ADCH;
+  }
+  mix(static_cast<uint8_t>(boots >> 8));
+  return id == 0 ? 1 : id;
+}
+
+bool Board::take_tick() {
+  bool due = false;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    due = g_tick_pending != 0;
+    g_tick_pending = 0;
+  }
+  return due;
+}
+
+int32_t Board::encoder_x() {
+  int32_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_count_x; }
+  return v;
+}
+
+int32_t Board::encoder_y() {
+  int32_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_count_y; }
+  return v;
+}
+
+bool Board::estop_asserted() {
+  return (PIN_PORT(kEmergencyStop)::in() & mask(kEmergencyStop)) == 0;
+}
+
+namespace {
+
+uint16_t duty_of(int16_t drive) {
+  const uint16_t magnitude = static_cast<uint16_t>(drive < 0 ? -drive : drive);
+  const uint16_t clamped = magnitude > core::kPwmMax ? static_cast<uint16_t>(core::kPwmMax) : magnitude;
+  return static_cast<uint16_t>(static_cast<uint32_t>(clamped) * kPwmTop / core::kPwmMax);
+}
+
+// One H-bridge channel: direction pins, then the enable's PWM; 0 disconnects the PWM output and
+// holds the enable low, so "off" has no one-cycle spikes.
+void drive_axis(int16_t drive, uint8_t forward_bit, uint8_t reverse_bit, volatile uint16_t& ocr,
+                uint8_t com_bit, uint8_t enable_bit) {
+  const uint8_t both = static_cast<uint8_t>(forward_bit | reverse_bit);
+  if (drive == 0) {
+    TCCR4A = static_cast<uint8_t>(TCCR4A & ~com_bit);
+    PORTH = static_cast<uint8_t>(PORTH & ~enable_bit);
+    PORTA = static_cast<uint8_t>(PORTA & ~both);
+    ocr = 0;
+    return;
+  }
+  const uint8_t dir = drive > 0 ? forward_bit : reverse_bit;
+  PORTA = static_cast<uint8_t>((PORTA & ~both) | dir);
+  ocr = duty_of(drive);
+  TCCR4A = static_cast<uint8_t>(TCCR4A | com_bit);
+}
+
+}  // namespace
+
+void Board::set_drive(int16_t x, int16_t y) {
+  drive_axis(x, mask(kMotorXIn1), mask(kMotorXIn2), OCR4A, _BV(COM4A1), mask(kMotorXEnable));
+  drive_axis(y, mask(kMotorYIn3), mask(kMotorYIn4), OCR4B, _BV(COM4B1), mask(kMotorYEnable));
+}
+
+void Board::set_valve(bool open) { write<PIN_PORT(kValve)>(mask(kValve), open); }
+
+void Board::kick_tx() {
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { UCSR0B = static_cast<uint8_t>(UCSR0B | _BV(UDRIE0)); }
+}
+
+core::SerialRx& Board::rx() { return g_rx; }
+core::SerialTx& Board::tx() { return g_tx; }
+
+void Board::service_watchdog() { wdt_reset(); }
+
+void Board::show_state(ControllerState state, uint32_t ticks) {
+  bool on = false;
+  switch (state) {
+    case ControllerState::kIdle: on = (ticks / 500) % 2 == 0; break;       // 1 Hz
+    case ControllerState::kRunning: on = true; break;
+    case ControllerState::kStopping:
+    case ControllerState::kHold: on = (ticks / 125) % 2 == 0; break;       // 4 Hz
+    case ControllerState::kFault: on = (ticks / 50) % 2 == 0; break;       // 10 Hz
+  }
+  write<PIN_PORT(kStatusLed)>(mask(kStatusLed), on);
+}
+
+uint16_t Board::missed_ticks() const {
+  uint16_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_missed_ticks; }
+  return v;
+}
+
+}  // namespace mega2560
+}  // namespace autoseal

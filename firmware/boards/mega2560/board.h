@@ -1,0 +1,47 @@
+// The ATmega2560 board behind the core's board seam (firmware/core/.../board.h): UART0 with
+// interrupt-fed rings, Timer4 PWM to the H-bridge, x4 encoder decoding on INT2..INT5, the 1 kHz
+// control tick on Timer1, the valve, the e-stop, the status LED and the AVR watchdog.
+#ifndef AUTOSEAL_BOARDS_MEGA2560_BOARD_H
+#define AUTOSEAL_BOARDS_MEGA2560_BOARD_H
+
+#include <stdint.h>
+
+#include "autoseal/core/board.h"
+#include "autoseal/messages.h"
+
+namespace autoseal {
+namespace mega2560 {
+
+class Board {
+ public:
+  // Motors off first, then every peripheral; interrupts stay off until the caller enables them.
+  void init();
+
+  // What the reset was (from MCUSR, saved before anything cleared it).
+  ResetCause reset_cause() const;
+  // A per-boot session id: an EEPROM boot counter mixed with SRAM and ADC noise, never 0, and
+  // different after every reset even in a simulator whose RAM powers up as zeros.
+  uint32_t make_session_id();
+
+  // The core's board interface (main loop only).
+  bool take_tick();
+  int32_t encoder_x();
+  int32_t encoder_y();
+  bool estop_asserted();
+  void set_drive(int16_t x, int16_t y);
+  void set_valve(bool open);
+  void kick_tx();
+  core::SerialRx& rx();
+  core::SerialTx& tx();
+
+  // Main loop housekeeping: feeds the watchdog and blinks the LED by state.
+  void service_watchdog();
+  void show_state(ControllerState state, uint32_t ticks);
+  // Control ticks the main loop came too late for (each one is a missed control period).
+  uint16_t missed_ticks() const;
+};
+
+}  // namespace mega2560
+}  // namespace autoseal
+
+#endif  // AUTOSEAL_BOARDS_MEGA2560_BOARD_H
