@@ -87,7 +87,7 @@ class Controller {
   void enter_fault(FaultCode fault);
   ActuatorCommand run_motion();
   void complete_codes();
-  bool code_reached(DirectionCode code, LatticePoint target, bool settle) const;
+  bool code_reached(uint32_t index, LatticePoint target, bool settle) const;
   bool stalled(uint16_t* ticks, int16_t drive, int32_t counts, int32_t* last_counts) const;
 
   void send_ack(uint8_t seq);

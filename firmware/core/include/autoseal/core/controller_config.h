@@ -22,8 +22,8 @@ struct ControllerConfig {
 
   // Motion profile along the path.
   int32_t cruise_speed_q8 = 2048;   // 8.0 counts/ms: 76 % of the 10.56 counts/ms no-load speed
-  int32_t accel_q8 = 20;            // 0.078 counts/ms^2 = 78 000 counts/s^2
-  int32_t junction_dv_q8 = 640;     // largest per-axis velocity change at a code boundary
+  int32_t accel_q8 = 30;            // 0.117 counts/ms^2 = 117 000 counts/s^2
+  int32_t junction_dv_q8 = 1536;    // largest per-axis velocity step at a code boundary (6 counts/ms)
   int32_t min_speed_q8 = 24;        // crawl speed near a stop so the reference always arrives
   bool blend = true;                // false: stop and settle at every lattice point (baseline)
 

@@ -1,0 +1,109 @@
+// The real firmware image (sealfw.elf) running in simavr on a simulated ATmega2560, wired to the
+// same plant model as sealsim by the pin map of firmware/boards/mega2560/pins.h: PWM duty and
+// direction pins in, quadrature edges out, e-stop in, valve out, UART0 bridged to byte queues at
+// the emulated baud rate. The hardware-in-the-loop counterpart of SimMachine, with the same calls.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "autoseal/core/controller.h"
+#include "autoseal/sim/plant.h"
+
+struct avr_t;
+
+namespace autoseal::sim {
+
+// Cycle costs of the firmware, measured in simulated CPU cycles (16 per microsecond).
+struct FirmwareCost {
+  uint32_t loop_cycles_last = 0;  // last main-loop pass that ran a control period (from the probe)
+  uint32_t loop_cycles_max = 0;
+  uint32_t encoder_isr_cycles_max = 0;  // interrupt entry to RETI, the vector jump included
+  uint64_t encoder_isr_count = 0;
+  uint32_t missed_ticks = 0;
+};
+
+class AvrMachine {
+ public:
+  // Loads the image; throws std::runtime_error naming the file when it cannot (not an ELF, no
+  // probe symbol: not a sealfw image).
+  AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud);
+  ~AvrMachine();
+  AvrMachine(const AvrMachine&) = delete;
+  AvrMachine& operator=(const AvrMachine&) = delete;
+
+  // The reset pin: the MCU restarts (motors off as every pin floats; RAM, queue and position
+  // lost), the carriage stays where it is. The cause is the firmware's to read from MCUSR.
+  void reset(ResetCause cause);
+
+  // One millisecond of simulated time (16 000 CPU cycles).
+  void step();
+  void run_ms(uint32_t ms);
+
+  void host_write(const uint8_t* data, size_t size);
+  void host_write(const std::vector<uint8_t>& bytes) { host_write(bytes.data(), bytes.size()); }
+  std::vector<uint8_t> host_read();
+
+  void set_estop(bool asserted);
+  void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
+
+  // A hung main loop: the CPU jumps into the C runtime's final endless loop with interrupts on.
+  // Nothing but the AVR watchdog can bring it back.
+  void hang_main_loop();
+
+  Plant& plant() { return plant_; }
+  const Plant& plant() const { return plant_; }
+  uint64_t elapsed_ms() const { return elapsed_ms_; }
+  double time_s() const { return static_cast<double>(elapsed_ms_) / 1000.0; }
+  uint64_t cycles() const;
+  FirmwareCost cost() const { return cost_; }
+  // What the H-bridge gets now: signed drive -255..255 per axis (0: enable low, motor off).
+  int drive_x() const { return drive_[0]; }
+  int drive_y() const { return drive_[1]; }
+  bool valve_open() const;
+  bool booted() const;  // the image has run its start-up and set the probe's magic
+  uint32_t boots() const { return boots_; }  // MCU starts seen, watchdog resets included
+
+ private:
+  struct Irqs;
+  void run_cycles(uint64_t cycles);
+  void run_until(uint64_t cycle);
+  void read_outputs();
+  void drive_encoders();
+  void feed_uart();
+  void poll_probe();
+  uint8_t data(uint16_t address) const;
+  uint32_t probe_u32(size_t offset) const;
+  static void on_uart_out(struct avr_irq_t* irq, uint32_t value, void* self);
+  static void on_uart_xon(struct avr_irq_t* irq, uint32_t value, void* self);
+  static void on_uart_xoff(struct avr_irq_t* irq, uint32_t value, void* self);
+
+  avr_t* avr_ = nullptr;
+  std::unique_ptr<Irqs> irqs_;
+  Plant plant_;
+  uint32_t baud_;
+  uint64_t cycles_per_byte_;
+  uint16_t probe_address_ = 0;
+  uint32_t stop_program_address_ = 0;
+  uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
+  std::deque<uint8_t> to_controller_;
+  std::deque<uint8_t> to_host_;
+  bool uart_xoff_ = false;
+  uint64_t next_rx_cycle_ = 0;
+  int32_t emitted_count_[2] = {0, 0};
+  int drive_[2] = {0, 0};
+  uint8_t probe_seen_ = 0;
+  bool probe_live_ = false;
+  uint64_t isr_start_ = 0;
+  bool in_encoder_isr_ = false;
+  FirmwareCost cost_;
+  std::function<void(const core::CodeDone&)> code_done_;
+  uint64_t elapsed_ms_ = 0;
+  uint32_t boots_ = 0;
+};
+
+}  // namespace autoseal::sim

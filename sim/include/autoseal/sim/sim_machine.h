@@ -1,0 +1,70 @@
+// The firmware core on a host-simulated board: the plant stands in for motors and encoders, two
+// byte queues stand in for the UART wire (paced at the emulated baud rate), and time is simulated
+// in whole control periods. Used by sealsim, the controller tests and the benchmark.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "autoseal/core/board.h"
+#include "autoseal/core/controller.h"
+#include "autoseal/sim/plant.h"
+
+namespace autoseal::sim {
+
+class SimMachine {
+ public:
+  // baud 0 moves bytes without delay (unit tests); otherwise 10 bit times per byte (8N1).
+  SimMachine(const PlantParams& plant, const core::ControllerConfig& config, uint32_t baud,
+             uint64_t seed);
+
+  // Power-on or injected reset: fresh nonzero session id, motors off, rings and queue lost, HELLO.
+  void reset(ResetCause cause);
+
+  // One control period (1 ms of simulated time).
+  void step();
+  void run_ms(uint32_t ms);
+
+  // Host end of the wire.
+  void host_write(const uint8_t* data, size_t size);
+  void host_write(const std::vector<uint8_t>& bytes) { host_write(bytes.data(), bytes.size()); }
+  std::vector<uint8_t> host_read();
+
+  void set_estop(bool asserted) { estop_ = asserted; }
+  void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
+
+  core::Controller& controller() { return controller_; }
+  const core::Controller& controller() const { return controller_; }
+  Plant& plant() { return plant_; }
+  const Plant& plant() const { return plant_; }
+  uint64_t elapsed_ms() const { return elapsed_ms_; }
+  double time_s() const { return static_cast<double>(elapsed_ms_) / 1000.0; }
+  uint32_t rx_overruns() const { return rx_overruns_; }
+  core::ActuatorCommand last_command() const { return last_command_; }
+
+ private:
+  struct Board;
+  static void on_code_done(void* self, const core::CodeDone& done);
+  void move_wire_bytes();
+
+  core::SerialRx rx_;
+  core::SerialTx tx_;
+  core::Controller controller_;
+  Plant plant_;
+  std::mt19937_64 random_;
+  uint32_t baud_;
+  double rx_budget_ = 0;
+  double tx_budget_ = 0;
+  std::deque<uint8_t> to_controller_;
+  std::deque<uint8_t> to_host_;
+  std::function<void(const core::CodeDone&)> code_done_;
+  core::ActuatorCommand last_command_ = core::kMotorsOff;
+  bool estop_ = false;
+  uint64_t elapsed_ms_ = 0;
+  uint32_t rx_overruns_ = 0;
+};
+
+}  // namespace autoseal::sim

@@ -1,0 +1,5 @@
+# autoseal_plant: the motors, encoders, screws and carriages, shared by sealsim and the later
+# simavr hardware-in-the-loop rig. Knows nothing of the firmware core.
+add_library(autoseal_plant STATIC src/plant.cpp)
+target_include_directories(autoseal_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+autoseal_warnings(autoseal_plant)

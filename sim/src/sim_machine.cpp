@@ -1,0 +1,89 @@
+#include "autoseal/sim/sim_machine.h"
+
+#include <algorithm>
+
+namespace autoseal::sim {
+
+// The Board of core/board.h for the simulated machine.
+struct SimMachine::Board {
+  SimMachine& m;
+  bool take_tick() { return true; }  // step() is one control period
+  int32_t encoder_x() { return m.plant_.encoder_count(Axis::kX); }
+  int32_t encoder_y() { return m.plant_.encoder_count(Axis::kY); }
+  bool estop_asserted() { return m.estop_; }
+  void set_drive(int16_t x, int16_t y) {
+    m.last_command_.drive_x = x;
+    m.last_command_.drive_y = y;
+    m.plant_.set_drive(Axis::kX, x);
+    m.plant_.set_drive(Axis::kY, y);
+  }
+  void set_valve(bool open) { m.last_command_.valve = open; }
+  void kick_tx() {}
+  core::SerialRx& rx() { return m.rx_; }
+  core::SerialTx& tx() { return m.tx_; }
+};
+
+SimMachine::SimMachine(const PlantParams& plant, const core::ControllerConfig& config,
+                       uint32_t baud, uint64_t seed)
+    : controller_(rx_, tx_, config), plant_(plant), random_(seed), baud_(baud) {
+  controller_.set_code_done_observer(&SimMachine::on_code_done, this);
+  reset(ResetCause::kSimulated);
+}
+
+void SimMachine::on_code_done(void* self, const core::CodeDone& done) {
+  auto* machine = static_cast<SimMachine*>(self);
+  if (machine->code_done_) machine->code_done_(done);
+}
+
+void SimMachine::reset(ResetCause cause) {
+  plant_.set_drive(Axis::kX, 0);
+  plant_.set_drive(Axis::kY, 0);
+  last_command_ = core::kMotorsOff;
+  rx_.clear();
+  uint8_t byte = 0;
+  while (tx_.pop(&byte)) {
+  }
+  uint32_t id = 0;
+  while (id == 0) id = static_cast<uint32_t>(random_());
+  controller_.boot(id, cause);
+}
+
+void SimMachine::host_write(const uint8_t* data, size_t size) {
+  to_controller_.insert(to_controller_.end(), data, data + size);
+}
+
+std::vector<uint8_t> SimMachine::host_read() {
+  std::vector<uint8_t> out(to_host_.begin(), to_host_.end());
+  to_host_.clear();
+  return out;
+}
+
+void SimMachine::move_wire_bytes() {
+  const double per_ms = baud_ == 0 ? 1e9 : baud_ / 10.0 / 1000.0;
+  rx_budget_ = std::min(rx_budget_ + per_ms, per_ms + 1.0);
+  while (rx_budget_ >= 1.0 && !to_controller_.empty()) {
+    if (!rx_.push(to_controller_.front())) ++rx_overruns_;  // a real UART overruns too
+    to_controller_.pop_front();
+    rx_budget_ -= 1.0;
+  }
+  tx_budget_ = std::min(tx_budget_ + per_ms, per_ms + 1.0);
+  uint8_t byte = 0;
+  while (tx_budget_ >= 1.0 && tx_.pop(&byte)) {
+    to_host_.push_back(byte);
+    tx_budget_ -= 1.0;
+  }
+}
+
+void SimMachine::step() {
+  Board board{*this};
+  move_wire_bytes();
+  core::run_once(board, controller_);
+  plant_.advance(core::kControlPeriodUs * 1e-6);
+  ++elapsed_ms_;
+}
+
+void SimMachine::run_ms(uint32_t ms) {
+  for (uint32_t i = 0; i < ms; ++i) step();
+}
+
+}  // namespace autoseal::sim

@@ -1,0 +1,137 @@
+// Benchmark (not a test): runs the paper-sized closed contour (1016 codes) through the firmware
+// core on the simulated plant, streamed over the protocol, once with blended motion and once
+// stop-and-go per code (the paper's controller: each code drives the motors, stops, then the
+// next). Prints cycle time, contour error, and the ratio to the physical bound.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "autoseal/sim/job_client.h"
+#include "autoseal/sim/reference_paths.h"
+#include "autoseal/sim/sim_config.h"
+#include "autoseal/sim/sim_machine.h"
+
+namespace {
+
+using autoseal::sim::Axis;
+
+struct Run {
+  bool ok = false;
+  std::string error;
+  double cycle_s = 0;
+  double max_contour_mm = 0;
+  double rms_contour_mm = 0;
+  double end_error_mm = 0;
+  unsigned underruns = 0;
+};
+
+// Distance from p to the polyline of lattice points near `hint` (the path is short-range local).
+double contour_error(const std::vector<autoseal::sim::StepPoint>& path, double step_mm, double x,
+                     double y, size_t hint) {
+  double best = 1e9;
+  const size_t lo = hint > 3 ? hint - 3 : 0;
+  const size_t hi = std::min(path.size() - 1, hint + 3);
+  for (size_t i = lo; i < hi; ++i) {
+    const double ax = path[i].x * step_mm, ay = path[i].y * step_mm;
+    const double bx = path[i + 1].x * step_mm, by = path[i + 1].y * step_mm;
+    const double dx = bx - ax, dy = by - ay;
+    const double len2 = dx * dx + dy * dy;
+    double t = len2 > 0 ? ((x - ax) * dx + (y - ay) * dy) / len2 : 0;
+    t = std::clamp(t, 0.0, 1.0);
+    best = std::min(best, std::hypot(x - (ax + t * dx), y - (ay + t * dy)));
+  }
+  return best;
+}
+
+Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::DirectionCode>& codes) {
+  autoseal::sim::SimMachine machine(config.plant, config.controller, 115200, 1);
+  autoseal::sim::JobClient client(
+      [&](const uint8_t* d, size_t n) { machine.host_write(d, n); }, codes);
+  const auto path = autoseal::sim::lattice_points(codes);
+  const double step_mm = config.controller.step_um / 1000.0;
+  const double counts_per_mm = config.plant.x.counts_per_rev / config.plant.x.lead_mm;
+  Run r;
+  double sum2 = 0;
+  uint64_t samples = 0;
+  uint64_t start_ms = 0;
+  bool started = false;
+  const uint64_t limit_ms = 3'600'000;
+  while (!client.done() && !client.failed() && machine.elapsed_ms() < limit_ms) {
+    const auto bytes = machine.host_read();
+    client.on_bytes(bytes.data(), bytes.size());
+    client.poll(machine.elapsed_ms());
+    machine.step();
+    const auto& c = machine.controller();
+    if (!started && c.state() == autoseal::ControllerState::kRunning) {
+      started = true;
+      start_ms = machine.elapsed_ms();
+    }
+    if (started && c.state() == autoseal::ControllerState::kRunning) {
+      const double x = c.measured_x() / counts_per_mm;
+      const double y = c.measured_y() / counts_per_mm;
+      const double e = contour_error(path, step_mm, x, y, c.queue().done_index());
+      r.max_contour_mm = std::max(r.max_contour_mm, e);
+      sum2 += e * e;
+      ++samples;
+      r.underruns = c.underruns();
+    }
+  }
+  r.ok = client.done();
+  r.error = client.failed() ? client.error() : (r.ok ? "" : "timed out");
+  r.cycle_s = static_cast<double>(machine.elapsed_ms() - start_ms) / 1000.0;
+  r.rms_contour_mm = samples ? std::sqrt(sum2 / static_cast<double>(samples)) : 0;
+  const auto& c = machine.controller();
+  r.end_error_mm = std::hypot(c.measured_x(), c.measured_y()) / counts_per_mm;
+  return r;
+}
+
+void print(const char* name, const Run& r, double bound_s, double axis_bound_s) {
+  if (!r.ok) {
+    std::printf("%-22s FAILED: %s\n", name, r.error.c_str());
+    return;
+  }
+  std::printf("%-22s cycle %8.2f s  contour max %.3f mm rms %.3f mm  end error %.3f mm  "
+              "underruns %u  cycle/bound %.2f (per-axis bound %.2f)\n",
+              name, r.cycle_s, r.max_contour_mm, r.rms_contour_mm, r.end_error_mm, r.underruns,
+              r.cycle_s / bound_s, r.cycle_s / axis_bound_s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  autoseal::sim::SimConfig config;
+  try {
+    if (argc > 1) autoseal::sim::load_sim_config(argv[1], config);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "controller_bench: %s\n", e.what());
+    return 2;
+  }
+  const auto codes = autoseal::sim::closed_contour(1016);
+  const double step_mm = config.controller.step_um / 1000.0;
+  double length_mm = 0;
+  for (const auto code : codes) {
+    const auto d = autoseal::delta_of(code);
+    length_mm += std::hypot(d.dx, d.dy) * step_mm;
+  }
+  const double v_nl = autoseal::sim::no_load_speed_mm_s(config.plant, Axis::kX);
+  const double bound_s = length_mm / v_nl;
+  // Each axis moves at most v_nl, and every code moves some axis one full step.
+  const double axis_bound_s = static_cast<double>(codes.size()) * step_mm / v_nl;
+  std::printf("closed contour: %zu codes, %.1f mm; no-load carriage speed %.2f mm/s\n",
+              codes.size(), length_mm, v_nl);
+  std::printf("physical bound (path length / no-load speed) %.2f s; per-axis bound %.2f s\n",
+              bound_s, axis_bound_s);
+  const Run blended = run(config, codes);
+  print("blended (autoseal)", blended, bound_s, axis_bound_s);
+  autoseal::sim::SimConfig stop_and_go = config;
+  stop_and_go.controller.blend = false;
+  const Run baseline = run(stop_and_go, codes);
+  print("stop-and-go (paper)", baseline, bound_s, axis_bound_s);
+  if (blended.ok && baseline.ok) {
+    std::printf("speed-up over stop-and-go: %.2fx\n", baseline.cycle_s / blended.cycle_s);
+  }
+  return blended.ok && baseline.ok ? 0 : 1;
+}
