@@ -31,6 +31,7 @@ size_t encode_frame(uint8_t type, uint8_t seq, const uint8_t* body, size_t body_
 
 void FrameDecoder::reset() {
   size_ = 0;
+  crc_ = kCrc16Init;
   code_ = 0;
   remaining_ = 0;
   zero_pending_ = false;
@@ -42,6 +43,10 @@ bool FrameDecoder::append(uint8_t byte) {
   if (size_ >= kMaxFrameSize) {
     overflow_ = true;
     return false;
+  }
+  // The CRC runs two bytes behind: the frame's last two bytes are its CRC, not covered by it.
+  if (size_ >= kFrameCrcSize) {
+    crc_ = crc16_update(crc_, buffer_[size_ - kFrameCrcSize]);
   }
   buffer_[size_++] = byte;
   return true;
@@ -78,6 +83,7 @@ FrameStatus FrameDecoder::finish() {
   const bool overflow = overflow_;
   const bool truncated = remaining_ != 0;
   const size_t size = size_;
+  const uint16_t crc = crc_;
   reset();
   if (!started) {
     return FrameStatus::kPending;
@@ -96,7 +102,7 @@ FrameStatus FrameDecoder::finish() {
   }
   const size_t crc_at = size - kFrameCrcSize;
   const uint16_t received = static_cast<uint16_t>(buffer_[crc_at] | (buffer_[crc_at + 1] << 8));
-  if (crc16(buffer_, crc_at) != received) {
+  if (crc != received) {
     return FrameStatus::kBadCrc;
   }
   return FrameStatus::kFrame;

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "autoseal/cobs.h"
+#include "autoseal/crc16.h"
 
 namespace autoseal {
 
@@ -37,7 +38,8 @@ enum class FrameStatus : uint8_t {
 };
 
 // Streaming decoder with a fixed buffer of kMaxFrameSize bytes; it can never write past it.
-// Garbage resynchronises at the next 0x00. Not for interrupt context: call from the main loop.
+// Garbage resynchronises at the next 0x00. The CRC is computed as the bytes come, so no call
+// costs more than a few hundred AVR cycles. Not for interrupt context: call from the main loop.
 class FrameDecoder {
  public:
   // Feeds one wire byte. A result other than kPending is reported once, at the delimiter; empty
@@ -59,6 +61,7 @@ class FrameDecoder {
 
   uint8_t buffer_[kMaxFrameSize] = {};
   size_t size_ = 0;        // decoded bytes so far
+  uint16_t crc_ = kCrc16Init;  // CRC of the decoded bytes but the last two (the CRC itself, if last)
   uint8_t code_ = 0;       // code byte of the current COBS block
   uint8_t remaining_ = 0;  // data bytes left in the current COBS block
   bool zero_pending_ = false;  // the block just ended implies a 0x00 if more data follows

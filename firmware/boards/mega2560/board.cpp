@@ -247,7 +247,14 @@ bool Board::take_tick() {
     due = g_tick_pending != 0;
     g_tick_pending = 0;
   }
+  took_tick_ = took_tick_ || due;
   return due;
+}
+
+bool Board::took_tick() {
+  const bool took = took_tick_;
+  took_tick_ = false;
+  return took;
 }
 
 int32_t Board::encoder_x() {
@@ -311,13 +318,14 @@ core::SerialTx& Board::tx() { return g_tx; }
 void Board::service_watchdog() { wdt_reset(); }
 
 void Board::show_state(ControllerState state, uint32_t ticks) {
+  // Blink periods are powers of two of the 1 ms tick: a shift, no division on the AVR.
   bool on = false;
   switch (state) {
-    case ControllerState::kIdle: on = (ticks / 500) % 2 == 0; break;       // 1 Hz
+    case ControllerState::kIdle: on = (ticks >> 9) & 1u; break;  // ~1 Hz
     case ControllerState::kRunning: on = true; break;
     case ControllerState::kStopping:
-    case ControllerState::kHold: on = (ticks / 125) % 2 == 0; break;       // 4 Hz
-    case ControllerState::kFault: on = (ticks / 50) % 2 == 0; break;       // 10 Hz
+    case ControllerState::kHold: on = (ticks >> 7) & 1u; break;   // ~4 Hz
+    case ControllerState::kFault: on = (ticks >> 5) & 1u; break;  // ~16 Hz
   }
   write<PIN_PORT(kStatusLed)>(mask(kStatusLed), on);
 }

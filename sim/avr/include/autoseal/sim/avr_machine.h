@@ -15,6 +15,7 @@
 #include "autoseal/sim/plant.h"
 
 struct avr_t;
+struct avr_irq_t;
 
 namespace autoseal::sim {
 
@@ -78,9 +79,9 @@ class AvrMachine {
   void poll_probe();
   uint8_t data(uint16_t address) const;
   uint32_t probe_u32(size_t offset) const;
-  static void on_uart_out(struct avr_irq_t* irq, uint32_t value, void* self);
-  static void on_uart_xon(struct avr_irq_t* irq, uint32_t value, void* self);
-  static void on_uart_xoff(struct avr_irq_t* irq, uint32_t value, void* self);
+  static void on_uart_out(::avr_irq_t* irq, uint32_t value, void* self);
+  static void on_uart_xon(::avr_irq_t* irq, uint32_t value, void* self);
+  static void on_uart_xoff(::avr_irq_t* irq, uint32_t value, void* self);
 
   avr_t* avr_ = nullptr;
   std::unique_ptr<Irqs> irqs_;

@@ -1,0 +1,40 @@
+// The firmware's probe: a small block of RAM at the symbol `sealfw_probe` that the image keeps up
+// to date for the hardware-in-the-loop harness (sim/avr), which reads it through simavr: the
+// codes executed (for the trace) and the control loop's cost in CPU cycles. It is part of the
+// flashed image too (about 100 bytes of RAM), so the tested image is the shipped one.
+// Plain C++14, no <avr/...>: the offsets below are the layout for both sides, little-endian.
+#ifndef AUTOSEAL_BOARDS_MEGA2560_PROBE_H
+#define AUTOSEAL_BOARDS_MEGA2560_PROBE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+namespace autoseal {
+namespace mega2560 {
+
+constexpr const char* kProbeSymbol = "sealfw_probe";
+
+// One executed code: index u32, code u8, target_x i32, target_y i32 (lattice steps from the job
+// origin), measured_x i32, measured_y i32 (encoder counts from the job origin).
+constexpr size_t kProbeRecordSize = 21;
+constexpr size_t kProbeRecordIndex = 0;
+constexpr size_t kProbeRecordCode = 4;
+constexpr size_t kProbeRecordTargetX = 5;
+constexpr size_t kProbeRecordTargetY = 9;
+constexpr size_t kProbeRecordMeasuredX = 13;
+constexpr size_t kProbeRecordMeasuredY = 17;
+constexpr uint8_t kProbeRecords = 8;  // a ring; the harness polls far faster than codes complete
+
+constexpr size_t kProbeMagic = 0;            // u16, kProbeMagicValue once the image has booted
+constexpr size_t kProbeWriteCount = 2;       // u8, records written since boot (wraps)
+constexpr size_t kProbeLoopCyclesLast = 3;   // u16, CPU cycles of the last main-loop pass with a control tick
+constexpr size_t kProbeLoopCyclesMax = 5;    // u16, the largest such pass since boot
+constexpr size_t kProbeMissedTicks = 7;      // u16, control periods the loop came too late for
+constexpr size_t kProbeRing = 9;
+constexpr size_t kProbeSize = kProbeRing + kProbeRecords * kProbeRecordSize;
+constexpr uint16_t kProbeMagicValue = 0x5EA1;
+
+}  // namespace mega2560
+}  // namespace autoseal
+
+#endif  // AUTOSEAL_BOARDS_MEGA2560_PROBE_H

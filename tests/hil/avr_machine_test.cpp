@@ -1,0 +1,122 @@
+// The flashed image in simavr: it boots with the motors off and says HELLO, runs codes on the
+// plant one lattice step each, stops the motors within one control period of the e-stop, and a
+// hung main loop is ended by the AVR watchdog with a new session.
+#include "autoseal/sim/avr_machine.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "autoseal/frame.h"
+#include "autoseal/messages.h"
+
+namespace autoseal::sim {
+namespace {
+
+struct Link {
+  explicit Link(AvrMachine& machine) : m(machine) {}
+  AvrMachine& m;
+  FrameDecoder decoder;
+  uint8_t seq = 0;
+  std::vector<HelloMsg> hellos;
+  std::vector<AckMsg> acks;
+  std::vector<NakMsg> naks;
+  std::vector<StatusMsg> statuses;
+
+  template <typename M>
+  void send(const M& msg) {
+    uint8_t wire[kMaxWireFrameSize];
+    const size_t n = encode_message(msg, seq++, wire, sizeof wire);
+    ASSERT_GT(n, 0u);
+    m.host_write(wire, n);
+  }
+  void pump(uint32_t ms) {
+    for (uint32_t i = 0; i < ms; ++i) {
+      m.step();
+      for (uint8_t b : m.host_read()) {
+        if (decoder.push(b) != FrameStatus::kFrame) continue;
+        HelloMsg h;
+        AckMsg a;
+        NakMsg n;
+        StatusMsg s;
+        if (decode_message(decoder, &h) == DecodeResult::kOk) hellos.push_back(h);
+        if (decode_message(decoder, &a) == DecodeResult::kOk) acks.push_back(a);
+        if (decode_message(decoder, &n) == DecodeResult::kOk) naks.push_back(n);
+        if (decode_message(decoder, &s) == DecodeResult::kOk) statuses.push_back(s);
+      }
+    }
+  }
+};
+
+PlantParams plant() { return PlantParams{}; }
+
+TEST(Hil, BootsWithMotorsOffAndSaysHello) {
+  AvrMachine m(SEALFW_ELF, plant(), 115200);
+  Link link(m);
+  link.pump(50);
+  ASSERT_EQ(link.hellos.size(), 1u);
+  EXPECT_EQ(link.hellos[0].protocol_version, kProtocolVersion);
+  EXPECT_EQ(link.hellos[0].counts_per_step, 480);
+  EXPECT_EQ(link.hellos[0].step_um, 1250);
+  EXPECT_NE(link.hellos[0].session_id, 0u);
+  EXPECT_EQ(m.drive_x(), 0);
+  EXPECT_EQ(m.drive_y(), 0);
+  EXPECT_FALSE(m.valve_open());
+}
+
+TEST(Hil, EachCodeMovesThePlantOneStep) {
+  AvrMachine m(SEALFW_ELF, plant(), 115200);
+  Link link(m);
+  std::vector<core::CodeDone> done;
+  m.set_code_done([&](const core::CodeDone& d) { done.push_back(d); });
+  link.pump(20);
+  const std::vector<int> codes = {4, 4, 3, 2, 1, 8, 7, 6, 5, 4};
+  link.send(StartMsg{0, static_cast<uint32_t>(codes.size())});
+  CodesMsg c{};
+  for (int v : codes) c.push(direction_code_from_value(static_cast<uint8_t>(v)));
+  link.send(c);
+  for (int i = 0; i < 40 && done.size() < codes.size(); ++i) {
+    link.send(HeartbeatMsg{});
+    link.pump(100);
+  }
+  ASSERT_EQ(done.size(), codes.size());
+  int x = 0, y = 0;
+  for (size_t i = 0; i < codes.size(); ++i) {
+    const StepDelta d = delta_of(direction_code_from_value(static_cast<uint8_t>(codes[i])));
+    x += d.dx;
+    y += d.dy;
+    EXPECT_EQ(done[i].index, i);
+    EXPECT_EQ(done[i].target.x, x);
+    EXPECT_EQ(done[i].target.y, y);
+  }
+  link.pump(300);
+  // Net move of this path: +2 steps in X, 0 in Y; 480 counts a step.
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kX), 2 * 480, 24);
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kY), 0, 24);
+  EXPECT_EQ(m.drive_x(), 0);
+  EXPECT_EQ(m.drive_y(), 0);
+  const FirmwareCost cost = m.cost();
+  EXPECT_GT(cost.loop_cycles_max, 0u);
+  EXPECT_LT(cost.loop_cycles_max, 16000u) << "a control period must fit in 1 ms";
+  EXPECT_GT(cost.encoder_isr_count, 0u);
+  std::printf("control loop pass: last %u, max %u cycles; encoder ISR max %u cycles (%llu ISRs)\n",
+              cost.loop_cycles_last, cost.loop_cycles_max, cost.encoder_isr_cycles_max,
+              static_cast<unsigned long long>(cost.encoder_isr_count));
+}
+
+TEST(Hil, WatchdogEndsAHungLoopWithANewSession) {
+  AvrMachine m(SEALFW_ELF, plant(), 115200);
+  Link link(m);
+  link.pump(20);
+  ASSERT_EQ(link.hellos.size(), 1u);
+  m.hang_main_loop();
+  link.pump(200);
+  ASSERT_EQ(link.hellos.size(), 2u) << "the watchdog should have reset the MCU";
+  EXPECT_NE(link.hellos[1].session_id, link.hellos[0].session_id);
+  EXPECT_EQ(link.hellos[1].reset_cause, ResetCause::kWatchdog);
+  EXPECT_EQ(m.boots(), 2u);
+}
+
+}  // namespace
+}  // namespace autoseal::sim
