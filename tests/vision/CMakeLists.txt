@@ -4,3 +4,14 @@ add_executable(codes_file_tests codes_file_test.cpp)
 target_link_libraries(codes_file_tests PRIVATE autoseal_codes_file GTest::gtest_main)
 autoseal_warnings(codes_file_tests)
 gtest_discover_tests(codes_file_tests)
+
+# Synthetic photos with known outlines (tests, benchmark, the bundled sample).
+add_library(autoseal_test_scene STATIC scene/scene.cpp)
+target_include_directories(autoseal_test_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autoseal_test_scene PUBLIC autoseal_vision)
+autoseal_warnings(autoseal_test_scene)
+
+add_executable(vision_synthetic_tests synthetic_photo_test.cpp)
+target_link_libraries(vision_synthetic_tests PRIVATE autoseal_vision autoseal_test_scene GTest::gtest_main)
+autoseal_warnings(vision_synthetic_tests)
+gtest_discover_tests(vision_synthetic_tests DISCOVERY_TIMEOUT 60)

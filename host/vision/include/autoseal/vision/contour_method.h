@@ -1,0 +1,53 @@
+// Stage 4 (`--method contour`, the default): close small gaps in the edge map, choose the part (the
+// largest closed outer region; stray small objects and every inner edge ignored), and refine its outer
+// boundary to sub-pixel accuracy on the full-resolution photo.
+#ifndef AUTOSEAL_VISION_CONTOUR_METHOD_H
+#define AUTOSEAL_VISION_CONTOUR_METHOD_H
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace autoseal::vision {
+
+// Morphological closing of the edge map with a (2 * radius + 1) disc: bridges gaps up to 2 * radius px.
+cv::Mat close_edge_gaps(const cv::Mat& edges, int radius);
+
+struct PartRules {
+  double min_area_fraction = 0.01;   // a part covers at least 1 % of the image
+  double ambiguity_ratio = 0.5;      // a second region this large relative to the first is ambiguous
+  double min_solidity = 4.0;         // area / perimeter (px) above which an outer contour is closed
+  int border_margin = 1;             // px from the image edge that count as touching it
+};
+
+struct PartOutline {
+  std::vector<cv::Point> contour;  // outer boundary (pixel centres of the region's edge), closed
+  double area = 0.0;               // px^2
+  double second_area = 0.0;        // the next closed region's area (0 if none)
+  bool closed = false;             // false: the largest edge structure is still an open curve
+};
+
+// Picks the part among the outer contours of `closed_edges` (findContours RETR_EXTERNAL: inner
+// edges - holes, bolt heads, ribs - are inside the chosen region and never seen). Throws
+// VisionError kNoPart, kPartTouchesEdge or kAmbiguousParts. When the biggest edge structure is not
+// closed yet, returns closed = false so the caller may close wider gaps and try again.
+PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules = {});
+
+// Moves each contour point (working-image pixels; the working image is the photo shrunk by the integer
+// `scale` with INTER_AREA) along its normal to the strongest grey-level step of the expected polarity
+// within +/- search_working_px, measured on the full-resolution `grey` photo, with sub-pixel
+// (parabolic) interpolation. Returns points in full-resolution pixel coordinates. Points whose profile
+// has no clear step keep their position.
+std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<cv::Point>& contour, int scale,
+                                        double search_working_px = 1.75);
+
+// Smoothing rounds sharp corners (a concave corner fills in by a pixel or two). Where the outline turns
+// by more than 35 degrees within a few points, fit a line to the points on each side of the turn
+// (cv::fitLine) and, if the lines meet at 25..155 degrees close to the turn, replace the rounded points
+// by their intersection. Gentle curves (bolt ears, fillets) are left alone. `spacing_px` is the
+// typical distance between consecutive points.
+void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px);
+
+}  // namespace autoseal::vision
+
+#endif  // AUTOSEAL_VISION_CONTOUR_METHOD_H

@@ -1,0 +1,341 @@
+#include "autoseal/vision/contour_method.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "autoseal/vision/vision_error.h"
+
+namespace autoseal::vision {
+
+namespace {
+
+bool touches_border(const cv::Rect& r, cv::Size size, int margin) {
+  return r.x <= margin || r.y <= margin || r.x + r.width >= size.width - margin ||
+         r.y + r.height >= size.height - margin;
+}
+
+double signed_area(const std::vector<cv::Point>& contour) { return cv::contourArea(contour, true); }
+
+// Bilinear sample with clamping at the image border.
+double sample(const cv::Mat& grey, double x, double y) {
+  x = std::clamp(x, 0.0, grey.cols - 1.0);
+  y = std::clamp(y, 0.0, grey.rows - 1.0);
+  const int x0 = std::min(static_cast<int>(x), grey.cols - 2 < 0 ? 0 : grey.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), grey.rows - 2 < 0 ? 0 : grey.rows - 2);
+  const double fx = x - x0;
+  const double fy = y - y0;
+  const uchar* row0 = grey.ptr<uchar>(y0);
+  const uchar* row1 = grey.ptr<uchar>(std::min(y0 + 1, grey.rows - 1));
+  const int x1 = std::min(x0 + 1, grey.cols - 1);
+  const double top = row0[x0] + fx * (row0[x1] - row0[x0]);
+  const double bottom = row1[x0] + fx * (row1[x1] - row1[x0]);
+  return top + fy * (bottom - top);
+}
+
+}  // namespace
+
+cv::Mat close_edge_gaps(const cv::Mat& edges, int radius) {
+  if (radius <= 0) {
+    return edges.clone();
+  }
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+  cv::Mat closed;
+  cv::morphologyEx(edges, closed, cv::MORPH_CLOSE, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+  return closed;
+}
+
+PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules) {
+  CV_Assert(closed_edges.type() == CV_8UC1);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(closed_edges, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const cv::Size size = closed_edges.size();
+  const double min_area = rules.min_area_fraction * size.area();
+
+  int best = -1;
+  double best_area = 0.0;
+  double second_area = 0.0;
+  double largest_open_extent = 0.0;     // bounding-box area of the biggest open curve away from the edge
+  double largest_border_extent = 0.0;   // bounding-box area of the biggest structure touching the edge
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const auto& contour = contours[i];
+    const cv::Rect bounds = cv::boundingRect(contour);
+    const double extent = bounds.area();
+    if (touches_border(bounds, size, rules.border_margin)) {
+      largest_border_extent = std::max(largest_border_extent, extent);
+      continue;
+    }
+    const double area = std::abs(signed_area(contour));
+    const double perimeter = cv::arcLength(contour, true);
+    if (area < rules.min_solidity * perimeter) {
+      largest_open_extent = std::max(largest_open_extent, extent);
+      continue;
+    }
+    if (area > best_area) {
+      second_area = best_area;
+      best_area = area;
+      best = static_cast<int>(i);
+    } else if (area > second_area) {
+      second_area = area;
+    }
+  }
+
+  PartOutline part;
+  if (largest_border_extent >= std::max(min_area, 0.5 * best_area)) {
+    throw VisionError(VisionErrorKind::kPartTouchesEdge,
+                      "the part is cut by the frame edge (an outline runs into the image border); "
+                      "move the part or the camera so the whole part is in the photo");
+  }
+  if (best < 0 || best_area < min_area) {
+    if (largest_open_extent >= min_area) {
+      part.closed = false;  // let the caller bridge wider gaps
+      return part;
+    }
+    throw VisionError(VisionErrorKind::kNoPart,
+                      "no part found: no closed outline covers at least " +
+                          std::to_string(static_cast<int>(rules.min_area_fraction * 100)) +
+                          " % of the photo (empty background, or too little contrast?)");
+  }
+  if (largest_open_extent > 1.5 * best_area) {
+    part.closed = false;  // something bigger than the best region is still an open curve
+    return part;
+  }
+  if (second_area >= rules.ambiguity_ratio * best_area) {
+    std::ostringstream message;
+    message << "ambiguous: two parts of similar size (" << static_cast<long>(best_area) << " and "
+            << static_cast<long>(second_area) << " px^2); photograph one part at a time";
+    throw VisionError(VisionErrorKind::kAmbiguousParts, message.str());
+  }
+  part.contour = std::move(contours[static_cast<size_t>(best)]);
+  part.area = best_area;
+  part.second_area = second_area;
+  part.closed = true;
+  return part;
+}
+
+std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<cv::Point>& contour, int scale,
+                                        double search_working_px) {
+  CV_Assert(grey.type() == CV_8UC1 && scale >= 1);
+  const size_t n = contour.size();
+  std::vector<cv::Point2d> refined(n);
+  if (n < 3) {
+    for (size_t i = 0; i < n; ++i) refined[i] = cv::Point2d(contour[i]);
+    return refined;
+  }
+  const double s = scale;
+  auto to_full = [s](cv::Point p) { return cv::Point2d((p.x + 0.5) * s - 0.5, (p.y + 0.5) * s - 0.5); };
+  // Outward normal: the contour runs counter-clockwise on screen when its signed area is positive.
+  const double orientation = signed_area(contour) > 0 ? 1.0 : -1.0;
+
+  // Profiles are sampled every half full-resolution pixel (at most a quarter working pixel) across
+  // +/- search, averaged over a tangential band one working pixel wide.
+  const double h = std::min(0.5, s / 4.0);
+  const double search = search_working_px * s + 1.0;
+  const int half = static_cast<int>(std::ceil(search / h)) + 2;
+  const int band = std::max(1, scale / 2);
+  const int k = std::max(2, static_cast<int>(std::lround(2.0 * std::sqrt(s))));  // tangent half-span
+
+  // Polarity: is the part brighter than its surroundings? Decided once from the whole outline.
+  double polarity_sum = 0.0;
+  std::vector<cv::Point2d> normals(n);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point a = contour[(i + n - static_cast<size_t>(k) % n) % n];
+    const cv::Point b = contour[(i + static_cast<size_t>(k)) % n];
+    cv::Point2d t(b.x - a.x, b.y - a.y);
+    const double length = std::hypot(t.x, t.y);
+    if (length < 1e-9) {
+      normals[i] = cv::Point2d(0, 0);
+      continue;
+    }
+    t /= length;
+    // For a positive (counter-clockwise on screen, y down) contour the outside is on the right of t.
+    normals[i] = cv::Point2d(t.y, -t.x) * orientation * -1.0;
+    const cv::Point2d p = to_full(contour[i]);
+    polarity_sum += sample(grey, p.x - normals[i].x * 2 * s, p.y - normals[i].y * 2 * s) -
+                    sample(grey, p.x + normals[i].x * 2 * s, p.y + normals[i].y * 2 * s);
+  }
+  const double polarity = polarity_sum >= 0 ? 1.0 : -1.0;  // +1: inside brighter
+
+  std::vector<double> offsets(n, 0.0);
+  std::vector<char> found(n, 0);
+  std::vector<double> profile(static_cast<size_t>(2 * half + 1));
+  std::vector<double> derivative(profile.size());
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2d normal = normals[i];
+    if (normal.x == 0.0 && normal.y == 0.0) {
+      continue;
+    }
+    const cv::Point2d tangent(-normal.y, normal.x);
+    const cv::Point2d p = to_full(contour[i]);
+    for (int j = -half; j <= half; ++j) {
+      double sum = 0.0;
+      for (int b = -band; b <= band; ++b) {
+        const cv::Point2d q = p + normal * (j * h) + tangent * static_cast<double>(b);
+        sum += sample(grey, q.x, q.y);
+      }
+      profile[static_cast<size_t>(j + half)] = sum / (2 * band + 1);
+    }
+    // Step strength along the outward normal, signed so the expected edge is positive.
+    const int span = std::max(1, static_cast<int>(std::lround(0.5 / h)));
+    double best = 0.0;
+    int best_j = 0;
+    for (int j = -half + span; j <= half - span; ++j) {
+      const size_t at = static_cast<size_t>(j + half);
+      derivative[at] = polarity * (profile[at - static_cast<size_t>(span)] - profile[at + static_cast<size_t>(span)]);
+      if (std::abs(j * h) <= search && derivative[at] > best) {
+        best = derivative[at];
+        best_j = j;
+      }
+    }
+    if (best <= 4.0 || std::abs(best_j) + span + 1 > half) {
+      continue;  // no clear step
+    }
+    const size_t at = static_cast<size_t>(best_j + half);
+    const double left = derivative[at - 1];
+    const double right = derivative[at + 1];
+    const double curvature = left - 2 * best + right;
+    double sub = 0.0;
+    if (curvature < 0.0) {
+      sub = std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5);
+    }
+    offsets[i] = (best_j + sub) * h;
+    found[i] = 1;
+  }
+  // A median over five neighbours drops single outliers (a speck of dust at the edge) without
+  // rounding corners.
+  std::vector<double> filtered(n);
+  for (size_t i = 0; i < n; ++i) {
+    double window[5];
+    int count = 0;
+    for (int d = -2; d <= 2; ++d) {
+      const size_t at = (i + n + static_cast<size_t>(d + 2) - 2) % n;
+      if (found[at]) window[count++] = offsets[at];
+    }
+    if (count == 0) {
+      filtered[i] = 0.0;
+      continue;
+    }
+    for (int a = 1; a < count; ++a) {  // insertion sort of at most five values
+      for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
+    }
+    filtered[i] = count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    refined[i] = to_full(contour[i]) + normals[i] * filtered[i];
+  }
+  return refined;
+}
+
+void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
+  const int n = static_cast<int>(outline.size());
+  constexpr int kTurnSpan = 3;      // points on each side used to measure the turn
+  constexpr int kFitLength = 6;     // points per side fitted with a line
+  constexpr int kMaxRegion = 12;    // a longer turning stretch is a curve, not a corner
+  constexpr double kTurnDegrees = 35.0;
+  if (n < 4 * (kFitLength + kTurnSpan)) {
+    return;
+  }
+  auto at = [&](int i) { return outline[static_cast<size_t>(((i % n) + n) % n)]; };
+  std::vector<char> turning(static_cast<size_t>(n), 0);
+  const double cos_limit = std::cos(kTurnDegrees * CV_PI / 180.0);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2d d1 = at(i) - at(i - kTurnSpan);
+    const cv::Point2d d2 = at(i + kTurnSpan) - at(i);
+    const double norms = std::hypot(d1.x, d1.y) * std::hypot(d2.x, d2.y);
+    turning[static_cast<size_t>(i)] = norms > 0 && d1.dot(d2) / norms < cos_limit;
+  }
+  // Noise splits one rounded corner into several short turns: join turns at most two points apart.
+  {
+    const std::vector<char> raw = turning;
+    for (int i = 0; i < n; ++i) {
+      if (raw[static_cast<size_t>(i)]) continue;
+      const bool before = raw[static_cast<size_t>((i + n - 1) % n)] || raw[static_cast<size_t>((i + n - 2) % n)];
+      const bool after = raw[static_cast<size_t>((i + 1) % n)] || raw[static_cast<size_t>((i + 2) % n)];
+      if (before && after) turning[static_cast<size_t>(i)] = 1;
+    }
+  }
+  int origin = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!turning[static_cast<size_t>(i)]) {
+      origin = i;
+      break;
+    }
+  }
+  if (origin < 0) {
+    return;
+  }
+  struct Region {
+    int first;
+    int last;  // inclusive, may exceed n (wraps)
+  };
+  std::vector<Region> regions;
+  for (int j = 1; j <= n; ++j) {
+    const int i = origin + j;
+    if (turning[static_cast<size_t>(i % n)] && !turning[static_cast<size_t>((i - 1) % n)]) {
+      int last = i;
+      while (turning[static_cast<size_t>((last + 1) % n)]) ++last;
+      regions.push_back({i, last});
+    }
+  }
+  auto fit = [&](int from, int to, cv::Vec4f& line) {
+    std::vector<cv::Point2f> points;
+    for (int i = from; i <= to; ++i) points.emplace_back(static_cast<float>(at(i).x), static_cast<float>(at(i).y));
+    cv::fitLine(points, line, cv::DIST_L2, 0, 0.01, 0.01);
+  };
+  std::vector<char> remove(static_cast<size_t>(n), 0);
+  std::vector<std::pair<int, cv::Point2d>> corners;  // replace the point at index with the corner
+  for (size_t r = 0; r < regions.size(); ++r) {
+    const Region region = regions[r];
+    if (region.last - region.first + 1 > kMaxRegion) continue;
+    const int left_to = region.first - 1;
+    const int left_from = left_to - kFitLength + 1;
+    const int right_from = region.last + 1;
+    const int right_to = right_from + kFitLength - 1;
+    bool clear = true;  // the fit windows must be free of other turns
+    for (int i = left_from; i <= left_to && clear; ++i) clear = !turning[static_cast<size_t>(((i % n) + n) % n)];
+    for (int i = right_from; i <= right_to && clear; ++i) clear = !turning[static_cast<size_t>(((i % n) + n) % n)];
+    if (!clear) continue;
+    cv::Vec4f a;
+    cv::Vec4f b;
+    fit(left_from, left_to, a);
+    fit(right_from, right_to, b);
+    const cv::Point2d da(a[0], a[1]);
+    const cv::Point2d db(b[0], b[1]);
+    const double cross = da.x * db.y - da.y * db.x;
+    const double angle = std::abs(std::asin(std::clamp(cross, -1.0, 1.0))) * 180.0 / CV_PI;
+    const double dot = da.dot(db);
+    const double between = dot >= 0 ? angle : 180.0 - angle;  // angle between the two directions
+    if (between < 25.0 || between > 155.0) continue;
+    const cv::Point2d pa(a[2], a[3]);
+    const cv::Point2d pb(b[2], b[3]);
+    const double t = ((pb - pa).x * db.y - (pb - pa).y * db.x) / cross;
+    const cv::Point2d corner = pa + da * t;
+    const cv::Point2d middle = at((region.first + region.last) / 2);
+    if (std::hypot(corner.x - middle.x, corner.y - middle.y) > 3.5 * spacing_px) continue;
+    for (int i = region.first; i <= region.last; ++i) remove[static_cast<size_t>(i % n)] = 1;
+    corners.emplace_back(((region.first + region.last) / 2) % n, corner);
+  }
+  if (corners.empty()) {
+    return;
+  }
+  std::vector<cv::Point2d> out;
+  out.reserve(outline.size());
+  std::vector<char> is_corner(static_cast<size_t>(n), 0);
+  std::vector<cv::Point2d> corner_at(static_cast<size_t>(n));
+  for (const auto& [index, corner] : corners) {
+    is_corner[static_cast<size_t>(index)] = 1;
+    corner_at[static_cast<size_t>(index)] = corner;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (is_corner[static_cast<size_t>(i)]) {
+      out.push_back(corner_at[static_cast<size_t>(i)]);
+    } else if (!remove[static_cast<size_t>(i)]) {
+      out.push_back(outline[static_cast<size_t>(i)]);
+    }
+  }
+  outline = std::move(out);
+}
+
+}  // namespace autoseal::vision
