@@ -15,3 +15,8 @@ add_executable(vision_synthetic_tests synthetic_photo_test.cpp)
 target_link_libraries(vision_synthetic_tests PRIVATE autoseal_vision autoseal_test_scene GTest::gtest_main)
 autoseal_warnings(vision_synthetic_tests)
 gtest_discover_tests(vision_synthetic_tests DISCOVERY_TIMEOUT 60)
+
+# Renders samples/engine_block.jpg and its true outline (run by hand; the outputs are committed).
+add_executable(make_sample make_sample.cpp)
+target_link_libraries(make_sample PRIVATE autoseal_test_scene)
+autoseal_warnings(make_sample)

@@ -1,0 +1,238 @@
+// sealpath: photo of a part -> CODES.txt (direction codes for the sealant robot), with an optional
+// overlay PNG to check the path at a glance and a JSON with the path points in mm.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "autoseal/atomic_write.h"
+#include "autoseal/codes_file.h"
+#include "autoseal/vision/overlay.h"
+#include "autoseal/vision/photo.h"
+#include "autoseal/vision/pipeline.h"
+#include "autoseal/vision/vision_error.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using autoseal::vision::VisionError;
+using autoseal::vision::VisionErrorKind;
+
+enum ExitCode : int {
+  kOk = 0,
+  kInternal = 1,
+  kUsage = 2,
+  kUnreadableInput = 3,
+  kNoPart = 4,
+  kPartTouchesEdge = 5,
+  kAmbiguousParts = 6,
+  kCannotWrite = 7,
+};
+
+constexpr const char* kExitCodesHelp =
+    "Exit codes:\n"
+    "  0  ok: the codes (and overlay/JSON if asked) were written\n"
+    "  1  internal error (a bug: please report it with the photo)\n"
+    "  2  usage error or absurd option (--field, --step, --inset, --canny)\n"
+    "  3  cannot read the photo: missing, empty, truncated or not an image\n"
+    "  4  no part found on the background\n"
+    "  5  the part touches or is cut by the frame edge\n"
+    "  6  ambiguous: two parts of similar size\n"
+    "  7  cannot write an output file\n"
+    "On any error nothing is written (no partial output file is left behind).";
+
+int exit_code_for(VisionErrorKind kind) {
+  switch (kind) {
+    case VisionErrorKind::kBadOption: return kUsage;
+    case VisionErrorKind::kUnreadableInput: return kUnreadableInput;
+    case VisionErrorKind::kNoPart: return kNoPart;
+    case VisionErrorKind::kPartTouchesEdge: return kPartTouchesEdge;
+    case VisionErrorKind::kAmbiguousParts: return kAmbiguousParts;
+  }
+  return kInternal;
+}
+
+int fail(int code, const std::string& message) {
+  std::fprintf(stderr, "sealpath: %s\n", message.c_str());
+  return code;
+}
+
+bool parse_pair(const std::string& text, char separator, double& a, double& b) {
+  const size_t at = text.find(separator);
+  if (at == std::string::npos) return false;
+  try {
+    size_t used_a = 0;
+    size_t used_b = 0;
+    a = std::stod(text.substr(0, at), &used_a);
+    b = std::stod(text.substr(at + 1), &used_b);
+    return used_a == at && used_b == text.size() - at - 1;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string json_text(const autoseal::vision::SealpathResult& r, const std::string& source,
+                      const autoseal::vision::SealpathOptions& options) {
+  nlohmann::json j;
+  j["format"] = "autoseal-path 1";
+  j["source"] = source;
+  j["method"] = autoseal::vision::to_string(r.method);
+  j["field_mm"] = {options.field.width_mm, options.field.height_mm};
+  j["image_px"] = {r.image_size.width, r.image_size.height};
+  j["mm_per_px"] = r.mm_per_px;
+  j["step_mm"] = r.step_mm;
+  j["inset_mm"] = r.inset_mm;
+  j["canny"] = {{"low", r.canny.low}, {"high", r.canny.high}, {"automatic", !options.canny.has_value()}};
+  j["start_px"] = {r.start_px.x, r.start_px.y};
+  j["start_mm"] = {r.start_mm.x, r.start_mm.y};
+  j["direction"] = std::string(autoseal::to_string(r.direction));
+  j["count"] = r.codes.size();
+  j["length_mm"] = std::round(r.length_mm * 1000.0) / 1000.0;
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : r.lattice) points.push_back({p.x * r.step_mm, p.y * r.step_mm});
+  j["points_mm"] = std::move(points);  // path points in order; the last code returns to the first
+  std::string codes;
+  for (const auto code : r.codes) codes += static_cast<char>('0' + autoseal::to_value(code));
+  j["codes"] = codes;
+  nlohmann::json outline = nlohmann::json::array();
+  for (const auto& p : r.outline_mm) outline.push_back({std::round(p.x * 1000) / 1000, std::round(p.y * 1000) / 1000});
+  j["outline_mm"] = std::move(outline);
+  return j.dump(1) + "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sealpath: photo of a part on a dark background -> direction codes for the sealant robot"};
+  app.footer(kExitCodesHelp);
+  std::string photo;
+  std::string codes_path;
+  std::string overlay_path;
+  std::string json_path;
+  std::string field_text = "400x300";
+  double step_mm = 1.25;
+  std::string method_text = "contour";
+  std::string canny_text;
+  double inset_mm = 0.0;
+  std::string direction_text = "cw";
+  bool verbose = false;
+  app.add_option("PHOTO", photo, "photo of the part (JPEG, PNG, BMP, TIFF; grey or colour; 8 or 16 bit)")->required();
+  app.add_option("-o,--output", codes_path, "CODES.txt to write")->required();
+  app.add_option("--field", field_text, "WxH: mm of the field the photo covers")->capture_default_str();
+  app.add_option("--step", step_mm, "lattice step in mm (1.25 = 90 degrees on a 5 mm lead)")->capture_default_str();
+  app.add_option("--method", method_text, "contour (robust, default) or paper (the paper's projections + scan)")
+      ->check(CLI::IsMember({"contour", "paper"}))->capture_default_str();
+  app.add_option("--overlay", overlay_path, "also write an overlay PNG: photo, outline, path, start, arrows, legend");
+  app.add_option("--json", json_path, "also write the metadata and the path points (mm) as JSON");
+  app.add_option("--canny", canny_text, "LOW,HIGH Canny thresholds (default: derived from the image)");
+  app.add_option("--inset", inset_mm, "mm to run the bead inside the edge")->capture_default_str();
+  app.add_option("--direction", direction_text, "cw or ccw (seen from above, Y up)")
+      ->check(CLI::IsMember({"cw", "ccw"}))->capture_default_str();
+  app.add_flag("-v,--verbose", verbose, "print what each stage found");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "sealpath: %s (see --help)\n", e.what());
+    return kUsage;
+  }
+
+  autoseal::vision::SealpathOptions options;
+  if (!parse_pair(field_text, 'x', options.field.width_mm, options.field.height_mm)) {
+    return fail(kUsage, "--field must look like 400x300 (mm), got '" + field_text + "'");
+  }
+  options.step_mm = step_mm;
+  options.inset_mm = inset_mm;
+  options.method = method_text == "paper" ? autoseal::vision::Method::kPaper : autoseal::vision::Method::kContour;
+  options.direction = direction_text == "ccw" ? autoseal::PathDirection::kCounterClockwise : autoseal::PathDirection::kClockwise;
+  if (!canny_text.empty()) {
+    autoseal::vision::CannyThresholds thresholds;
+    if (!parse_pair(canny_text, ',', thresholds.low, thresholds.high)) {
+      return fail(kUsage, "--canny must look like 40,100, got '" + canny_text + "'");
+    }
+    options.canny = thresholds;
+  }
+
+  const std::vector<std::string> outputs = [&] {
+    std::vector<std::string> list{codes_path};
+    if (!overlay_path.empty()) list.push_back(overlay_path);
+    if (!json_path.empty()) list.push_back(json_path);
+    return list;
+  }();
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    for (size_t k = i + 1; k < outputs.size(); ++k) {
+      if (fs::path(outputs[i]).lexically_normal() == fs::path(outputs[k]).lexically_normal()) {
+        return fail(kUsage, "two outputs go to the same file " + outputs[i]);
+      }
+    }
+  }
+
+  try {
+    autoseal::vision::validate_options(options);
+    const cv::Mat grey = autoseal::vision::load_grayscale(photo);
+    const autoseal::vision::SealpathResult result = autoseal::vision::run_sealpath(grey, options);
+    const std::string source = fs::path(photo).filename().string();
+    if (verbose) {
+      std::fprintf(stderr,
+                   "sealpath: %s: %dx%d px, %.4g mm/px; method %s; working scale 1/%d; Canny %.1f,%.1f; "
+                   "gaps bridged up to %d px; outline %zu points\n",
+                   photo.c_str(), result.image_size.width, result.image_size.height, result.mm_per_px,
+                   autoseal::vision::to_string(result.method), result.working_scale, result.canny.low,
+                   result.canny.high, 2 * result.closing_radius, result.outline_px.size());
+    }
+    // Everything is rendered in memory first, so a failure leaves no output at all.
+    const std::string codes_text = autoseal::format_codes_file(autoseal::vision::codes_file_for(result, source));
+    std::vector<uchar> png;
+    if (!overlay_path.empty()) {
+      const cv::Mat overlay = autoseal::vision::render_overlay(autoseal::vision::load_colour(photo), result, source);
+      if (!cv::imencode(".png", overlay, png)) return fail(kInternal, "cannot encode the overlay PNG");
+    }
+    const std::string json = json_path.empty() ? std::string() : json_text(result, source, options);
+
+    std::vector<std::string> written;
+    auto write = [&](const std::string& path, std::string_view content) {
+      const fs::path parent = fs::path(path).parent_path();
+      std::error_code ec;
+      if (!parent.empty() && !fs::exists(parent, ec)) {
+        fs::create_directories(parent, ec);
+        if (ec) throw autoseal::OutputFileError(path, "cannot create directory " + parent.string() + ": " + ec.message());
+      }
+      autoseal::write_file_atomically(path, content);
+      written.push_back(path);
+    };
+    try {
+      write(codes_path, codes_text);
+      if (!overlay_path.empty()) write(overlay_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      if (!json_path.empty()) write(json_path, json);
+    } catch (const autoseal::OutputFileError&) {
+      for (const std::string& path : written) {
+        std::error_code ec;
+        fs::remove(path, ec);
+      }
+      throw;
+    }
+    std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) mm, %s -> %s\n", result.codes.size(),
+                result.length_mm, result.start_mm.x, result.start_mm.y, std::string(autoseal::to_string(result.direction)).c_str(),
+                codes_path.c_str());
+    if (!overlay_path.empty()) std::printf("sealpath: overlay -> %s\n", overlay_path.c_str());
+    if (!json_path.empty()) std::printf("sealpath: path JSON -> %s\n", json_path.c_str());
+    return kOk;
+  } catch (const VisionError& error) {
+    return fail(exit_code_for(error.kind()), error.what());
+  } catch (const autoseal::OutputFileError& error) {
+    return fail(kCannotWrite, error.what());
+  } catch (const cv::Exception& error) {
+    return fail(kInternal, std::string("OpenCV error: ") + error.what());
+  } catch (const std::exception& error) {
+    return fail(kInternal, std::string("internal error: ") + error.what());
+  }
+}
