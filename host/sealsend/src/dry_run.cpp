@@ -1,0 +1,124 @@
+#include "dry_run.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "autoseal/frame.h"
+#include "autoseal/messages.h"
+
+namespace autoseal::sealsend {
+
+namespace {
+
+std::string hex(const uint8_t* data, size_t size) {
+  std::string out;
+  char byte[4];
+  for (size_t i = 0; i < size; ++i) {
+    std::snprintf(byte, sizeof byte, i == 0 ? "%02X" : " %02X", data[i]);
+    out += byte;
+  }
+  return out;
+}
+
+}  // namespace
+
+int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOptions& options) {
+  const auto end = static_cast<uint32_t>(file.codes.size());
+  const uint32_t first = options.first_index;
+
+  // The path in lattice steps, from the job's start (first_index) on.
+  long x = 0, y = 0, min_x = 0, max_x = 0, min_y = 0, max_y = 0;
+  std::array<uint32_t, kDirectionCodeCount> histogram{};
+  for (uint32_t i = first; i < end; ++i) {
+    const StepDelta d = delta_of(file.codes[i]);
+    x += d.dx;
+    y += d.dy;
+    min_x = std::min(min_x, x);
+    max_x = std::max(max_x, x);
+    min_y = std::min(min_y, y);
+    max_y = std::max(max_y, y);
+    ++histogram[to_value(file.codes[i])];
+  }
+  const double step_mm = file.step_mm.value_or(1.25);
+  const std::vector<DirectionCode> job_codes(file.codes.begin() + first, file.codes.end());
+  const double length_mm = path_length_mm(job_codes, step_mm);
+
+  // The frames as they would go out, at the protocol's largest CODES frame (the controller's
+  // HELLO may ask for fewer codes per frame).
+  uint8_t wire[kMaxWireFrameSize];
+  uint8_t seq = 1;
+  const size_t start_size = encode_message(StartMsg{first, end}, seq++, wire, sizeof wire);
+  const std::string start_hex = hex(wire, start_size);
+  size_t frames = 0, code_bytes = 0;
+  std::string first_frame_hex;
+  std::vector<std::string> frame_lines;
+  for (uint32_t i = first; i < end;) {
+    CodesMsg m{};
+    m.first_index = i;
+    m.count = 0;
+    while (i < end && m.push(file.codes[i])) ++i;
+    const size_t n = encode_message(m, seq, wire, sizeof wire);
+    if (frames == 0) first_frame_hex = hex(wire, n);
+    if (options.verbose) {
+      char head[96];
+      std::snprintf(head, sizeof head, "CODES seq %u first %u count %u (%zu B): ", seq,
+                    m.first_index, m.count, n);
+      frame_lines.push_back(head + hex(wire, n));
+    }
+    ++seq;
+    ++frames;
+    code_bytes += n;
+  }
+  const uint32_t count = end - first;
+
+  if (options.json) {
+    nlohmann::json j = {{"event", "dry_run"},
+                        {"file", file_name},
+                        {"codes", file.codes.size()},
+                        {"first_index", first},
+                        {"end_index", end},
+                        {"job_codes", count},
+                        {"step_mm", file.step_mm ? nlohmann::json(*file.step_mm) : nlohmann::json()},
+                        {"length_mm", length_mm},
+                        {"net_move_steps", {x, y}},
+                        {"extent_steps", {{min_x, min_y}, {max_x, max_y}}},
+                        {"histogram", histogram},
+                        {"start_frame", start_hex},
+                        {"codes_frames", frames},
+                        {"codes_frame_bytes", code_bytes},
+                        {"bytes_per_code", static_cast<double>(code_bytes) / count}};
+    if (options.verbose) j["frames"] = frame_lines;
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+  }
+  std::printf("sealsend: dry run of %s, no port opened\n", file_name.c_str());
+  std::printf("  file:        %s%s%s\n", file.format ? file.format->c_str() : "bare form (no header)",
+              file.source ? ", source " : "", file.source ? file.source->c_str() : "");
+  std::printf("  codes:       %zu in the file; this run sends %u..%u (%u codes)%s\n",
+              file.codes.size(), first, end - 1, count, first ? " (--resume-from)" : "");
+  if (file.step_mm) {
+    std::printf("  step:        %.4g mm per code (checked against the controller's HELLO)\n",
+                *file.step_mm);
+  } else {
+    std::printf("  step:        not in the file; the controller's step is used (1.25 mm assumed here)\n");
+  }
+  std::printf("  path:        %.1f mm, net move (%+ld, %+ld) steps%s, extent x %ld..%ld, y %ld..%ld steps\n",
+              length_mm, x, y, (x == 0 && y == 0) ? " (closed)" : "", min_x, max_x, min_y, max_y);
+  std::printf("  histogram:  ");
+  for (uint8_t c = 0; c < kDirectionCodeCount; ++c) {
+    std::printf(" %u(%s):%u", c, kDirectionCodeTable[c].compass, histogram[c]);
+  }
+  std::printf("\n  START:       first %u end %u: %s\n", first, end, start_hex.c_str());
+  std::printf("  CODES:       %zu frames of up to %u codes, %zu B on the wire (%.3f B per code), "
+              "plus the controller's ACKs\n",
+              frames, kMaxCodesPerFrame, code_bytes, static_cast<double>(code_bytes) / count);
+  std::printf("  first frame: %s\n", first_frame_hex.c_str());
+  for (const std::string& line : frame_lines) std::printf("  %s\n", line.c_str());
+  std::printf("sealsend: the file is valid; nothing was sent\n");
+  return 0;
+}
+
+}  // namespace autoseal::sealsend

@@ -1,0 +1,359 @@
+#include "reporter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <string>
+
+namespace autoseal::sealsend {
+
+namespace {
+
+using sender::Clock;
+
+__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
+  char buffer[1024];
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(buffer, sizeof buffer, fmt, args);
+  va_end(args);
+  return buffer;
+}
+
+double ms_of(sender::Duration d) { return static_cast<double>(d.count()) / 1000.0; }
+
+std::string hex(std::span<const uint8_t> bytes) {
+  std::string out;
+  out.reserve(bytes.size() * 3);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    out += format(i == 0 ? "%02X" : " %02X", bytes[i]);
+  }
+  return out;
+}
+
+std::string clock_text(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const auto s = static_cast<long>(seconds + 0.5);
+  if (s >= 3600) return format("%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return format("%ld:%02ld", s / 60, s % 60);
+}
+
+const char* severity_name(sender::Severity s) {
+  switch (s) {
+    case sender::Severity::kDebug: return "debug";
+    case sender::Severity::kInfo: return "info";
+    case sender::Severity::kWarning: return "warning";
+    case sender::Severity::kError: return "error";
+  }
+  return "info";
+}
+
+}  // namespace
+
+Reporter::Reporter(const ReporterOptions& options) : options_(options), start_(Clock::now()) {}
+
+double Reporter::elapsed_s() const {
+  return std::chrono::duration<double>(Clock::now() - start_).count();
+}
+
+void Reporter::event(nlohmann::json j) {
+  if (!options_.json) return;
+  j["t"] = std::round(elapsed_s() * 1000.0) / 1000.0;
+  std::fprintf(stdout, "%s\n", j.dump().c_str());
+  std::fflush(stdout);
+}
+
+void Reporter::clear_bar() {
+  if (bar_visible_) {
+    std::fputs("\r\033[K", stdout);
+    bar_visible_ = false;
+  }
+}
+
+void Reporter::info(const std::string& text) {
+  if (options_.json) {
+    event({{"event", "info"}, {"text", text}});
+    return;
+  }
+  clear_bar();
+  std::fprintf(stdout, "sealsend: %s\n", text.c_str());
+  std::fflush(stdout);
+  draw_bar(true);
+}
+
+void Reporter::error(const std::string& text) {
+  if (options_.json) event({{"event", "error"}, {"text", text}});
+  clear_bar();
+  std::fflush(stdout);
+  std::fprintf(stderr, "sealsend: error: %s\n", text.c_str());
+  std::fflush(stderr);
+}
+
+void Reporter::dump(const char* direction, const char* what, std::span<const uint8_t> wire) {
+  if (!options_.verbose) return;
+  clear_bar();
+  std::fflush(stdout);
+  std::fprintf(stderr, "%9.3f %s %-28s %3zu B: %s\n", elapsed_s(), direction, what, wire.size(),
+               hex(wire).c_str());
+  std::fflush(stderr);
+}
+
+void Reporter::on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) {
+  dump("->", format("%s seq %u", message_type_name(type), seq).c_str(), wire);
+}
+
+void Reporter::on_frame_received(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) {
+  dump("<-", format("%s seq %u", message_type_name(type), seq).c_str(), wire);
+}
+
+void Reporter::on_invalid_frame(const char* problem, std::span<const uint8_t> wire) {
+  dump("<-", format("invalid (%s)", problem).c_str(), wire);
+  if (options_.json && options_.verbose) {
+    event({{"event", "invalid_frame"}, {"problem", problem}, {"bytes", wire.size()}});
+  }
+}
+
+void Reporter::on_hello(const HelloMsg& h) {
+  const std::string text = format(
+      "controller: protocol %u, firmware %u.%u.%u, session 0x%08X, queue %u codes, step %.4g mm "
+      "(%u counts), %u codes per frame, reset cause %s",
+      h.protocol_version, h.firmware_major, h.firmware_minor, h.firmware_patch, h.session_id,
+      h.queue_capacity, h.step_um / 1000.0, h.counts_per_step, h.max_codes_per_frame,
+      reset_cause_name(h.reset_cause));
+  if (options_.json) {
+    event({{"event", "hello"},
+           {"protocol_version", h.protocol_version},
+           {"firmware", format("%u.%u.%u", h.firmware_major, h.firmware_minor, h.firmware_patch)},
+           {"session_id", h.session_id},
+           {"queue_capacity", h.queue_capacity},
+           {"counts_per_step", h.counts_per_step},
+           {"step_um", h.step_um},
+           {"max_codes_per_frame", h.max_codes_per_frame},
+           {"reset_cause", reset_cause_name(h.reset_cause)}});
+  } else {
+    info(text);
+  }
+}
+
+void Reporter::on_status(const StatusMsg& s) {
+  if (!options_.json) return;
+  event({{"event", "status"},
+         {"state", controller_state_name(s.state)},
+         {"fault", fault_code_name(s.fault)},
+         {"hold_reason", hold_reason_name(s.hold_reason)},
+         {"done_index", s.done_index},
+         {"next_index", s.next_index},
+         {"end_index", s.end_index},
+         {"position_steps", {s.position_x_steps, s.position_y_steps}},
+         {"queue_used", s.queue_used},
+         {"underruns", s.underruns},
+         {"crc_errors", s.link.crc_errors},
+         {"framing_errors", s.link.framing_errors},
+         {"duplicates", s.link.duplicates},
+         {"naks_sent", s.link.naks_sent}});
+}
+
+void Reporter::on_progress(const sender::Progress& p) {
+  const bool first = !have_progress_ || progress_.phase != sender::Phase::kStreaming;
+  if (p.phase == sender::Phase::kStreaming && first) {
+    job_start_ = Clock::now();
+    job_start_done_ = p.done_index;
+    last_plain_ = job_start_;
+  }
+  progress_ = p;
+  have_progress_ = true;
+  const bool state_changed = p.state != last_state_;
+  last_state_ = p.state;
+  if (options_.json) {
+    const auto now = Clock::now();
+    if (state_changed || now - last_plain_ >= std::chrono::milliseconds(250) ||
+        p.done_index == p.end_index) {
+      last_plain_ = now;
+      event({{"event", "progress"},
+             {"done_index", p.done_index},
+             {"acked_index", p.acked_index},
+             {"first_index", p.first_index},
+             {"end_index", p.end_index},
+             {"state", p.state ? controller_state_name(*p.state) : "unknown"},
+             {"paused", p.paused},
+             {"link_quality", std::round(p.link_quality * 1000.0) / 1000.0},
+             {"srtt_ms", ms_of(p.srtt)}});
+    }
+    return;
+  }
+  if (options_.tty) {
+    draw_bar(state_changed);
+    return;
+  }
+  if (p.phase != sender::Phase::kStreaming) return;
+  // Plain log: a line every tenth of the job or every 10 s, and at state changes.
+  const auto now = Clock::now();
+  const uint32_t total = p.end_index - p.first_index;
+  const uint32_t step = std::max<uint32_t>(1, total / 10);
+  if (state_changed || p.done_index >= last_plain_done_ + step ||
+      now - last_plain_ >= std::chrono::seconds(10)) {
+    last_plain_ = now;
+    last_plain_done_ = p.done_index;
+    std::fprintf(stdout, "sealsend: %u/%u codes executed (%.1f%%), %u acknowledged, %s, link %.0f%%\n",
+                 p.done_index - p.first_index, total,
+                 total ? 100.0 * (p.done_index - p.first_index) / total : 100.0,
+                 p.acked_index - p.first_index,
+                 p.state ? controller_state_name(*p.state) : "unknown", p.link_quality * 100.0);
+    std::fflush(stdout);
+  }
+}
+
+void Reporter::draw_bar(bool force) {
+  if (!options_.tty || options_.json || !have_progress_) return;
+  if (progress_.phase != sender::Phase::kStreaming && progress_.phase != sender::Phase::kAborting &&
+      progress_.phase != sender::Phase::kFinishing) {
+    return;
+  }
+  const auto now = Clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  last_draw_ = now;
+  const sender::Progress& p = progress_;
+  const uint32_t total = p.end_index - p.first_index;
+  const uint32_t done = p.done_index - p.first_index;
+  const uint32_t acked = p.acked_index - p.first_index;
+  const double fraction = total ? static_cast<double>(done) / total : 1.0;
+  const double acked_fraction = total ? static_cast<double>(acked) / total : 1.0;
+  constexpr int kWidth = 30;
+  std::string bar(kWidth, ' ');
+  const int done_cells = static_cast<int>(fraction * kWidth);
+  const int acked_cells = static_cast<int>(acked_fraction * kWidth);
+  for (int i = 0; i < kWidth; ++i) {
+    bar[static_cast<size_t>(i)] = i < done_cells ? '#' : (i < acked_cells ? '-' : ' ');
+  }
+  const double run_s = std::chrono::duration<double>(now - job_start_).count();
+  const double rate = run_s > 0.5 ? (p.done_index - job_start_done_) / run_s : 0.0;
+  const double eta = rate > 0 ? (p.end_index - p.done_index) / rate : -1.0;
+  std::string state = p.state ? controller_state_name(*p.state) : "?";
+  if (p.paused) state += " (paused: p to resume)";
+  std::fprintf(stdout, "\r\033[K[%s] %5.1f%%  done %u  acked %u / %u  ETA %s  link %3.0f%%  rtt %.0f ms  %s",
+               bar.c_str(), fraction * 100.0, done, acked, total, clock_text(eta).c_str(),
+               p.link_quality * 100.0, ms_of(p.srtt), state.c_str());
+  std::fflush(stdout);
+  bar_visible_ = true;
+}
+
+void Reporter::on_notice(sender::Severity severity, const char* kind, const std::string& text) {
+  if (options_.json) {
+    if (severity != sender::Severity::kDebug || options_.verbose) {
+      event({{"event", "notice"}, {"severity", severity_name(severity)}, {"kind", kind}, {"text", text}});
+    }
+    return;
+  }
+  if (severity == sender::Severity::kDebug && !options_.verbose) return;
+  info(severity == sender::Severity::kWarning ? "warning: " + text : text);
+}
+
+void Reporter::on_finished(const sender::Outcome& outcome) {
+  if (options_.tty && !options_.json) draw_bar(true);
+  clear_bar();
+  (void)outcome;
+}
+
+void Reporter::summary(const sender::StreamSession& session, const std::string& resume_command) {
+  const sender::Outcome& o = session.outcome();
+  const sender::SessionStats& s = session.stats();
+  const sender::Progress p = session.progress();
+  const double seconds = elapsed_s();
+  const uint32_t total = p.end_index - p.first_index;
+  const uint32_t executed = o.done_index - p.first_index;
+  const double per_code =
+      executed ? static_cast<double>(s.tx_bytes + s.rx_bytes) / executed : 0.0;
+  const auto& rtt = session.rtt();
+  const std::optional<StatusMsg>& status = session.last_status();
+  uint64_t nak_total = 0;
+  for (uint64_t n : s.naks) nak_total += n;
+
+  if (options_.json) {
+    nlohmann::json j = {
+        {"event", "summary"},
+        {"exit_code", sender::to_int(o.code)},
+        {"result", sender::exit_code_name(o.code)},
+        {"message", o.message},
+        {"first_index", p.first_index},
+        {"end_index", p.end_index},
+        {"done_index", o.done_index},
+        {"acked_index", o.acked_index},
+        {"motors_off_confirmed", o.motors_off_confirmed},
+        {"seconds", seconds},
+        {"tx_bytes", s.tx_bytes},
+        {"rx_bytes", s.rx_bytes},
+        {"bytes_per_code", per_code},
+        {"tx_frames", s.tx_frames},
+        {"rx_frames", s.rx_frames},
+        {"invalid_frames", s.invalid_frames},
+        {"codes_sent", s.codes_sent},
+        {"codes_retransmitted", s.codes_retransmitted},
+        {"code_frames_retransmitted", s.code_frames_retransmitted},
+        {"command_retransmits", s.command_retransmits},
+        {"rewinds", s.rewinds},
+        {"timeouts", s.timeouts},
+        {"naks", nak_total},
+        {"heartbeats", s.heartbeats},
+        {"rtt_ms", {{"min", ms_of(rtt.min_sample())}, {"mean", ms_of(rtt.mean_sample())},
+                    {"max", ms_of(rtt.max_sample())}, {"srtt", ms_of(rtt.srtt())},
+                    {"rto", ms_of(rtt.rto())}, {"samples", rtt.samples()}}},
+    };
+    if (o.fault) j["fault"] = fault_code_name(*o.fault);
+    if (!resume_command.empty()) j["resume_command"] = resume_command;
+    if (status) {
+      j["controller"] = {{"underruns", status->underruns},
+                         {"crc_errors", status->link.crc_errors},
+                         {"framing_errors", status->link.framing_errors},
+                         {"duplicates", status->link.duplicates},
+                         {"naks_sent", status->link.naks_sent}};
+    }
+    event(j);
+    return;
+  }
+  clear_bar();
+  std::FILE* out = stdout;
+  std::fprintf(out, "sealsend summary\n");
+  std::fprintf(out, "  result:       %s (exit %d)\n", sender::exit_code_name(o.code),
+               sender::to_int(o.code));
+  if (o.job_started) {
+    std::fprintf(out, "  codes:        %u of %u executed (indices %u..%u), %u acknowledged\n",
+                 executed, total, p.first_index, p.end_index - 1, o.acked_index - p.first_index);
+  }
+  std::fprintf(out, "  time:         %.1f s\n", seconds);
+  std::fprintf(out, "  wire:         %llu B sent, %llu B received%s\n",
+               static_cast<unsigned long long>(s.tx_bytes),
+               static_cast<unsigned long long>(s.rx_bytes),
+               executed ? format(", %.3f B per executed code", per_code).c_str() : "");
+  std::fprintf(out, "  retransmits:  %llu codes in %llu frames, %llu go-back-N, %llu timeouts, %llu command resends, %llu NAKs\n",
+               static_cast<unsigned long long>(s.codes_retransmitted),
+               static_cast<unsigned long long>(s.code_frames_retransmitted),
+               static_cast<unsigned long long>(s.rewinds), static_cast<unsigned long long>(s.timeouts),
+               static_cast<unsigned long long>(s.command_retransmits),
+               static_cast<unsigned long long>(nak_total));
+  std::fprintf(out, "  invalid:      %llu frames received broken\n",
+               static_cast<unsigned long long>(s.invalid_frames));
+  if (rtt.has_samples()) {
+    std::fprintf(out, "  rtt:          min %.1f / mean %.1f / max %.1f ms, smoothed %.1f ms, timeout %.0f ms\n",
+                 ms_of(rtt.min_sample()), ms_of(rtt.mean_sample()), ms_of(rtt.max_sample()),
+                 ms_of(rtt.srtt()), ms_of(rtt.rto()));
+  }
+  if (status) {
+    std::fprintf(out, "  controller:   underruns %u, crc errors %u, framing errors %u, duplicates %u, NAKs sent %u\n",
+                 status->underruns, status->link.crc_errors, status->link.framing_errors,
+                 status->link.duplicates, status->link.naks_sent);
+  }
+  std::fflush(out);
+  if (o.code == sender::ExitCode::kDone) {
+    std::fprintf(out, "sealsend: %s\n", o.message.c_str());
+  } else {
+    error(o.message);
+    if (!resume_command.empty()) {
+      std::fprintf(stderr, "sealsend: to continue: %s\n", resume_command.c_str());
+    }
+  }
+  std::fflush(out);
+  std::fflush(stderr);
+}
+
+}  // namespace autoseal::sealsend

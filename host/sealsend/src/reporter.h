@@ -1,0 +1,65 @@
+// What sealsend shows while a job runs: a live progress bar on a terminal, plain log lines
+// otherwise, JSON lines with --json, hex dumps of every frame with -v, and the final summary.
+#ifndef AUTOSEAL_SEALSEND_REPORTER_H
+#define AUTOSEAL_SEALSEND_REPORTER_H
+
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "autoseal/sender/session.h"
+
+namespace autoseal::sealsend {
+
+struct ReporterOptions {
+  bool json = false;     // JSON lines on stdout instead of human text
+  bool verbose = false;  // hex-dump every frame on stderr
+  bool tty = false;      // stdout is a terminal: live progress bar
+};
+
+class Reporter : public sender::SessionObserver {
+ public:
+  explicit Reporter(const ReporterOptions& options);
+
+  void on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override;
+  void on_frame_received(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override;
+  void on_invalid_frame(const char* problem, std::span<const uint8_t> wire) override;
+  void on_hello(const HelloMsg& hello) override;
+  void on_status(const StatusMsg& status) override;
+  void on_progress(const sender::Progress& progress) override;
+  void on_notice(sender::Severity severity, const char* kind, const std::string& text) override;
+  void on_finished(const sender::Outcome& outcome) override;
+
+  // A line for the user (info) or an error; keeps the progress bar intact.
+  void info(const std::string& text);
+  void error(const std::string& text);
+  void event(nlohmann::json j);  // --json only: adds "t" and prints one line
+
+  // The summary after the job: result, codes, time, wire bytes, retransmits, invalid frames, RTT.
+  void summary(const sender::StreamSession& session, const std::string& resume_command);
+
+  const ReporterOptions& options() const { return options_; }
+
+ private:
+  void draw_bar(bool force);
+  void clear_bar();
+  void dump(const char* direction, const char* what, std::span<const uint8_t> wire);
+  double elapsed_s() const;
+
+  ReporterOptions options_;
+  sender::TimePoint start_;
+  sender::TimePoint job_start_{};
+  uint32_t job_start_done_ = 0;
+  sender::Progress progress_;
+  bool have_progress_ = false;
+  bool bar_visible_ = false;
+  sender::TimePoint last_draw_{};
+  sender::TimePoint last_plain_{};
+  uint32_t last_plain_done_ = 0;
+  std::optional<ControllerState> last_state_;
+};
+
+}  // namespace autoseal::sealsend
+
+#endif  // AUTOSEAL_SEALSEND_REPORTER_H
