@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
                    "gaps bridged up to %d px; outline %zu points\n",
                    photo.c_str(), result.image_size.width, result.image_size.height, result.mm_per_px,
                    autoseal::vision::to_string(result.method), result.working_scale, result.canny.low,
-                   result.canny.high, 2 * result.closing_radius, result.outline_px.size());
+                   result.canny.high, result.closing_radius, result.outline_px.size());
     }
     // Everything is rendered in memory first, so a failure leaves no output at all.
     const std::string codes_text = autoseal::format_codes_file(autoseal::vision::codes_file_for(result, source));

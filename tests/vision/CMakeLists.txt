@@ -20,3 +20,8 @@ gtest_discover_tests(vision_synthetic_tests DISCOVERY_TIMEOUT 60)
 add_executable(make_sample make_sample.cpp)
 target_link_libraries(make_sample PRIVATE autoseal_test_scene)
 autoseal_warnings(make_sample)
+
+add_executable(vision_stage_tests stages_test.cpp)
+target_link_libraries(vision_stage_tests PRIVATE autoseal_vision autoseal_test_scene GTest::gtest_main)
+autoseal_warnings(vision_stage_tests)
+gtest_discover_tests(vision_stage_tests)

@@ -52,7 +52,7 @@ void detect_with_contours(const cv::Mat& grey, const SealpathOptions& options, c
   if (!part.closed) {
     std::ostringstream message;
     message << "no part found: the biggest outline stays open even after bridging gaps of "
-            << 2 * result.closing_radius * scale * frame.mm_per_px
+            << result.closing_radius * scale * frame.mm_per_px
             << " mm (too dim, glare on the edge, or the part blends into the background?)";
     throw VisionError(VisionErrorKind::kNoPart, message.str());
   }

@@ -10,7 +10,8 @@
 
 namespace autoseal::vision {
 
-// Morphological closing of the edge map with a (2 * radius + 1) disc: bridges gaps up to 2 * radius px.
+// Morphological closing of the edge map with a (2 * radius + 1) disc: bridges gaps of about `radius`
+// px in a one-pixel edge line (more where the edge is thicker).
 cv::Mat close_edge_gaps(const cv::Mat& edges, int radius);
 
 struct PartRules {
