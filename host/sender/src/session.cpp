@@ -87,8 +87,15 @@ StreamSession::StreamSession(const Job& job, const SessionOptions& options, Link
 
 // --- sending ----------------------------------------------------------------------------------
 
-void StreamSession::send_wire(std::span<const uint8_t> wire, uint8_t type, uint8_t seq,
+void StreamSession::send_wire(std::span<const uint8_t> frame, uint8_t type, uint8_t seq,
                               TimePoint now) {
+  // A leading delimiter ends whatever line noise the controller's decoder holds, so a garbage
+  // burst on an idle line costs nothing instead of the frame after it (docs/protocol.md, "Host
+  // behaviour").
+  uint8_t buffer[kMaxWireFrameSize + 1];
+  buffer[0] = kFrameDelimiter;
+  std::copy(frame.begin(), frame.end(), buffer + 1);
+  const std::span<const uint8_t> wire(buffer, frame.size() + 1);
   writer_.write(wire);
   stats_.tx_bytes += wire.size();
   ++stats_.tx_frames;
@@ -143,8 +150,10 @@ void StreamSession::issue_command(const Message& message, TimePoint now, Duratio
 }
 
 void StreamSession::retransmit_command(TimePoint now) {
+  static constexpr uint8_t kFlush[1] = {kFrameDelimiter};
+  writer_.write(kFlush);
   writer_.write(command_.wire);
-  stats_.tx_bytes += command_.wire.size();
+  stats_.tx_bytes += command_.wire.size() + 1;
   ++stats_.tx_frames;
   ++stats_.tx_by_type[static_cast<uint8_t>(command_.type) & 0x0F];
   ++stats_.command_retransmits;
@@ -301,6 +310,8 @@ void StreamSession::on_hello_msg(const HelloMsg& hello, TimePoint now) {
   if (hello.queue_capacity < 2 * frame_codes_) {
     frame_codes_ = std::max<uint32_t>(1, hello.queue_capacity / 2u);
   }
+  max_frame_codes_ = frame_codes_;
+  stats_.min_frame_codes = frame_codes_;
   low_water_ = std::max<uint32_t>(1, std::min<uint32_t>(frame_codes_, hello.queue_capacity / 4u));
   command_.active = false;
   phase_ = Phase::kQuerying;
@@ -646,6 +657,7 @@ void StreamSession::note_indices(uint32_t next_index, uint32_t done_index, TimeP
   }
   while (!in_flight_.empty() && in_flight_.front().end_index <= acked_next_) {
     in_flight_.pop_front();
+    record_frame_fate(true);
   }
   if (next_to_send_ < acked_next_) next_to_send_ = acked_next_;
   if (done_index > done_) {
@@ -667,9 +679,30 @@ void StreamSession::rewind(const char* why, TimePoint /*now*/) {
   rewind_pending_ = true;
   const uint32_t from = next_to_send_;
   next_to_send_ = acked_next_;
+  if (!in_flight_.empty()) record_frame_fate(false);  // the first one was lost; the rest follow it
   in_flight_.clear();
   notice(Severity::kDebug, "retransmit",
          format("%s: sending again from code %u (had sent up to %u)", why, acked_next_, from));
+}
+
+// Shrinks CODES frames while many are lost (a noisy line loses long frames far more often) and
+// grows them back when the line is clean, where long frames cost the fewest bytes per code.
+void StreamSession::record_frame_fate(bool delivered) {
+  frame_loss_ = 0.8 * frame_loss_ + (delivered ? 0.0 : 0.2);
+  if (++frames_since_resize_ < 6) return;
+  constexpr uint32_t kSmallestFrame = 24;
+  if (frame_loss_ > 0.3 && frame_codes_ > kSmallestFrame) {
+    frame_codes_ = std::max(kSmallestFrame, frame_codes_ / 2);
+  } else if (frame_loss_ < 0.08 && frame_codes_ < max_frame_codes_) {
+    frame_codes_ = std::min(max_frame_codes_, frame_codes_ * 2);
+  } else {
+    return;
+  }
+  frames_since_resize_ = 0;
+  stats_.min_frame_codes = std::min(stats_.min_frame_codes, frame_codes_);
+  notice(Severity::kDebug, "frame_size",
+         format("%.0f%% of recent CODES frames lost: now %u codes per frame", frame_loss_ * 100.0,
+                frame_codes_));
 }
 
 bool StreamSession::send_codes_frame(TimePoint now) {

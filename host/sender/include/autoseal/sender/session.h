@@ -120,6 +120,7 @@ struct SessionStats {
   uint64_t stale_answers = 0;    // NAKs about frames a rewind had already replaced
   uint64_t heartbeats = 0;
   uint32_t max_in_flight_codes = 0;
+  uint32_t min_frame_codes = 0;  // smallest CODES frame size the loss adaptation chose
 };
 
 // What the job came to.
@@ -237,6 +238,7 @@ class StreamSession {
   void start_job_acked(const AckMsg& ack, TimePoint now);
   void note_indices(uint32_t next_index, uint32_t done_index, TimePoint now);
   void rewind(const char* why, TimePoint now);
+  void record_frame_fate(bool delivered);
   void pump(TimePoint now);
   bool send_codes_frame(TimePoint now);
   void enter_finishing(TimePoint now);
@@ -276,7 +278,10 @@ class StreamSession {
 
   bool start_sent_ = false;
   bool job_started_ = false;
-  uint32_t frame_codes_ = 1;   // codes per CODES frame
+  uint32_t frame_codes_ = 1;   // codes per CODES frame now
+  uint32_t max_frame_codes_ = 1;  // the most HELLO and the queue allow
+  double frame_loss_ = 0.0;    // recent share of CODES frames lost (EWMA)
+  int frames_since_resize_ = 0;
   uint32_t low_water_ = 1;     // queue estimate below which a partial frame goes out
   uint32_t next_to_send_ = 0;
   uint32_t acked_next_ = 0;
