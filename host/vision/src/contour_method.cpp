@@ -42,9 +42,9 @@ cv::Mat close_edge_gaps(const cv::Mat& edges, int radius) {
     return edges.clone();
   }
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
-  cv::Mat closed;
-  cv::morphologyEx(edges, closed, cv::MORPH_CLOSE, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
-  return closed;
+  cv::Mat grown;
+  cv::dilate(edges, grown, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+  return grown;
 }
 
 PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules) {
@@ -109,6 +109,20 @@ PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules) {
     throw VisionError(VisionErrorKind::kAmbiguousParts, message.str());
   }
   part.contour = std::move(contours[static_cast<size_t>(best)]);
+  if (rules.grown_by > 0) {
+    cv::Mat region = cv::Mat::zeros(size, CV_8UC1);
+    cv::drawContours(region, std::vector<std::vector<cv::Point>>{part.contour}, 0, cv::Scalar(255), cv::FILLED);
+    const int r = rules.grown_by;
+    cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)),
+              cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+    std::vector<std::vector<cv::Point>> shrunk;
+    cv::findContours(region, shrunk, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    if (!shrunk.empty()) {
+      part.contour = std::move(*std::max_element(shrunk.begin(), shrunk.end(), [](const auto& a, const auto& b) {
+        return cv::contourArea(a) < cv::contourArea(b);
+      }));
+    }
+  }
   part.area = best_area;
   part.second_area = second_area;
   part.closed = true;

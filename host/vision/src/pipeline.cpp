@@ -43,7 +43,9 @@ void detect_with_contours(const cv::Mat& grey, const SealpathOptions& options, c
   result.canny = edges.thresholds;
   PartOutline part;
   for (const int radius : {1, 2, 3, 5}) {
-    part = choose_part(close_edge_gaps(edges.edges, radius));
+    PartRules rules;
+    rules.grown_by = radius;
+    part = choose_part(close_edge_gaps(edges.edges, radius), rules);
     result.closing_radius = radius;
     if (part.closed) {
       break;

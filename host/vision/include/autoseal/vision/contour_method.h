@@ -10,8 +10,10 @@
 
 namespace autoseal::vision {
 
-// Morphological closing of the edge map with a (2 * radius + 1) disc: bridges gaps of about `radius`
-// px in a one-pixel edge line (more where the edge is thicker).
+// Dilates the edge map with a (2 * radius + 1) disc, bridging gaps up to 2 * radius px in the outline
+// (a closing of the thin Canny line would not: its erosion reopens them). Outer contours of the result
+// lie `radius` px outside the edges; choose_part with PartRules::grown_by = radius shrinks the chosen
+// region back (fill, then erode with the same disc: a closing of the filled part).
 cv::Mat close_edge_gaps(const cv::Mat& edges, int radius);
 
 struct PartRules {
@@ -19,6 +21,7 @@ struct PartRules {
   double ambiguity_ratio = 0.5;      // a second region this large relative to the first is ambiguous
   double min_solidity = 4.0;         // area / perimeter (px) above which an outer contour is closed
   int border_margin = 1;             // px from the image edge that count as touching it
+  int grown_by = 0;                  // the radius close_edge_gaps dilated by
 };
 
 struct PartOutline {
