@@ -32,3 +32,8 @@ target_compile_definitions(sealpath_cli_tests PRIVATE SEALPATH_EXE="$<TARGET_FIL
 add_dependencies(sealpath_cli_tests sealpath)
 autoseal_warnings(sealpath_cli_tests)
 gtest_discover_tests(sealpath_cli_tests)
+
+add_executable(vision_real_photo_tests real_photo_test.cpp)
+target_link_libraries(vision_real_photo_tests PRIVATE autoseal_vision GTest::gtest_main)
+autoseal_warnings(vision_real_photo_tests)
+gtest_discover_tests(vision_real_photo_tests)
