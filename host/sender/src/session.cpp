@@ -815,13 +815,11 @@ void StreamSession::service(TimePoint now) {
       next_probe_ = now + options_.timing.connect_probe_interval;
     }
   }
-  if (command_.active && now >= command_.deadline) {
-    if (now >= command_.give_up) {
-      on_command_timeout(now);
-    } else {
-      rtt_.back_off();
-      retransmit_command(now);
-    }
+  if (command_.active && now >= command_.give_up) {
+    on_command_timeout(now);
+  } else if (command_.active && now >= command_.deadline) {
+    rtt_.back_off();
+    retransmit_command(now);
   }
   if (phase_ == Phase::kFinished) return;
   if ((phase_ == Phase::kStarting || phase_ == Phase::kStreaming) &&

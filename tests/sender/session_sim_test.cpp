@@ -1,0 +1,348 @@
+// StreamSession against the real firmware core (sim::SimMachine) in simulated time: exactly once
+// under loss, reset, abort, fault, pause, link loss, geometry, stale jobs, duplicate seqs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "sim_harness.h"
+
+namespace autoseal::sender {
+namespace {
+
+using testing::Executed;
+using testing::make_codes;
+using testing::RecordingObserver;
+using testing::SimHarness;
+using std::chrono::milliseconds;
+
+// Every index of [first, end) exactly once, in order, each with the file's code.
+void expect_exactly_once(const std::vector<Executed>& executed, const std::vector<DirectionCode>& codes,
+                         uint32_t first = 0) {
+  ASSERT_EQ(executed.size(), codes.size() - first);
+  for (size_t i = 0; i < executed.size(); ++i) {
+    ASSERT_EQ(executed[i].index, first + i) << "at row " << i;
+    ASSERT_EQ(executed[i].code, codes[first + i]) << "at index " << first + i;
+  }
+}
+
+SessionOptions options_with_seq(uint8_t seq) {
+  SessionOptions o;
+  o.first_seq = seq;
+  return o;
+}
+
+TEST(SessionSim, CompletesACleanJobExactlyOnceWithinCredit) {
+  SimHarness sim(1);
+  const auto codes = make_codes(600, 1);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(7), sim, obs);
+  sim.run(s, 120'000);
+  ASSERT_TRUE(s.finished());
+  EXPECT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_TRUE(s.outcome().motors_off_confirmed);
+  expect_exactly_once(sim.executed, codes);
+  EXPECT_EQ(s.stats().naks[static_cast<size_t>(NakReason::kQueueFull)], 0u);
+  EXPECT_EQ(s.stats().codes_retransmitted, 0u);
+  EXPECT_LE(s.stats().max_in_flight_codes, 512u);
+  EXPECT_EQ(sim.machine().rx_overruns(), 0u);
+  ASSERT_TRUE(s.last_status().has_value());
+  EXPECT_EQ(s.last_status()->underruns, 0u);
+}
+
+TEST(SessionSim, HeartbeatsKeepTheLineBusyAtLeastEvery100msDuringTheJob) {
+  SimHarness sim(2);
+  const auto codes = make_codes(100, 2);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 60'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone);
+  EXPECT_GT(s.stats().heartbeats, 10u);
+  // From the first CODES frame to the end, no gap over the heartbeat interval.
+  Duration worst{0};
+  for (size_t i = 3; i < sim.write_times.size(); ++i) {
+    worst = std::max(worst, std::chrono::duration_cast<Duration>(sim.write_times[i] - sim.write_times[i - 1]));
+  }
+  EXPECT_LE(worst, milliseconds(101));
+}
+
+class SessionSimLossy : public ::testing::TestWithParam<uint64_t> {};
+
+TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
+  const uint64_t seed = GetParam();
+  SimHarness sim(seed);
+  for (auto* f : {&sim.to_controller, &sim.to_host}) {
+    f->drop = 0.01;
+    f->corrupt = 1e-3;
+    f->duplicate = 1e-3;
+    f->garbage_per_ms = 1e-3;
+  }
+  const auto codes = make_codes(1500, seed);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 37)), sim, obs);
+  sim.run(s, 400'000);
+  ASSERT_TRUE(s.finished());
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  expect_exactly_once(sim.executed, codes);
+  EXPECT_GT(s.stats().rewinds + s.stats().timeouts, 0u) << "the faults must have bitten";
+  EXPECT_GT(s.stats().invalid_frames, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Values(1u, 2u, 3u, 4u));
+
+TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
+  SimHarness sim(5);
+  const auto codes = make_codes(400, 5);
+  constexpr uint32_t kResetAfter = 150;  // reset right after code 149 completes
+  bool reset_due = false;
+  sim.on_code_done = [&](const core::CodeDone& d) {
+    if (d.index + 1 == kResetAfter) reset_due = true;
+  };
+  RecordingObserver obs;
+  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(3), sim, obs);
+  sim.run(first, 120'000, [&](uint64_t) {
+    if (reset_due) {
+      reset_due = false;
+      sim.machine().reset(ResetCause::kSimulated);
+    }
+  });
+  ASSERT_TRUE(first.finished());
+  ASSERT_EQ(first.outcome().code, ExitCode::kControllerReset) << first.outcome().message;
+  // Code-0 (no move) codes finish in the tick they start, so a few may follow code 149.
+  const auto truth = static_cast<uint32_t>(sim.executed.size());
+  ASSERT_GE(truth, kResetAfter);
+  const uint32_t reported = first.outcome().done_index;
+  // Never claims a code that did not run; at most a heartbeat's worth of codes behind; and the
+  // codes that may have run are named.
+  EXPECT_LE(reported, truth);
+  EXPECT_GE(reported + 4, truth);
+  EXPECT_GE(first.outcome().acked_index, truth);
+  EXPECT_NE(first.outcome().message.find("--resume-from " + std::to_string(reported)), std::string::npos);
+  EXPECT_TRUE(first.outcome().new_session_id.has_value());
+  // Nothing moves after the reset, however long we wait.
+  sim.idle(2000);
+  ASSERT_EQ(sim.executed.size(), truth);
+
+  // The user puts the robot back at the start of the next code and resumes from there.
+  StreamSession second(Job{codes, truth, 1.25}, options_with_seq(90), sim, obs);
+  sim.run(second, 120'000);
+  ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message;
+  expect_exactly_once(sim.executed, codes);
+}
+
+TEST(SessionSim, AbortSendsAbortAndConfirmsMotorsOff) {
+  SimHarness sim(6);
+  const auto codes = make_codes(400, 6);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 120'000, [&](uint64_t ms) {
+    if (ms == 3000) s.request_abort(sim.now());
+  });
+  ASSERT_EQ(s.outcome().code, ExitCode::kAborted) << s.outcome().message;
+  EXPECT_TRUE(s.outcome().motors_off_confirmed);
+  EXPECT_EQ(sim.machine().controller().state(), ControllerState::kIdle);
+  EXPECT_TRUE(std::find(obs.sent_types.begin(), obs.sent_types.end(),
+                        static_cast<uint8_t>(MessageType::kAbort)) != obs.sent_types.end());
+  const size_t executed = sim.executed.size();
+  EXPECT_GT(executed, 10u);
+  EXPECT_LT(executed, codes.size());
+  sim.idle(2000);
+  EXPECT_EQ(sim.executed.size(), executed) << "a code ran after the abort was confirmed";
+}
+
+TEST(SessionSim, AbortWithADeadLineEndsBoundedAsLinkLost) {
+  SimHarness sim(7);
+  const auto codes = make_codes(400, 7);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  uint64_t aborted_at = 0;
+  sim.run(s, 120'000, [&](uint64_t ms) {
+    if (ms == 3000) {
+      sim.to_host.cut = true;
+      sim.to_controller.cut = true;
+      s.request_abort(sim.now());
+      aborted_at = ms;
+    }
+  });
+  ASSERT_TRUE(s.finished());
+  EXPECT_EQ(s.outcome().code, ExitCode::kLinkLost) << s.outcome().message;
+  EXPECT_FALSE(s.outcome().motors_off_confirmed);
+  EXPECT_NE(s.outcome().message.find("NOT confirmed"), std::string::npos);
+  EXPECT_LE(sim.machine().elapsed_ms(), aborted_at + 2100 + 10);
+  // The controller's own watchdog stops the motors.
+  sim.idle(1500);
+  EXPECT_NE(sim.machine().controller().state(), ControllerState::kRunning);
+}
+
+TEST(SessionSim, ASilentControllerMidJobIsLinkLostWithinBoundedTime) {
+  SimHarness sim(8);
+  const auto codes = make_codes(400, 8);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 120'000, [&](uint64_t ms) {
+    if (ms == 4000) sim.to_host.cut = true;
+  });
+  ASSERT_EQ(s.outcome().code, ExitCode::kLinkLost) << s.outcome().message;
+  EXPECT_TRUE(s.outcome().job_started);
+  // 2 s of silence, then at most 1 s trying to ABORT.
+  EXPECT_GE(sim.machine().elapsed_ms(), 4000u + 2000u);
+  EXPECT_LE(sim.machine().elapsed_ms(), 4000u + 3000u + 20u);
+}
+
+TEST(SessionSim, NobodyAnsweringIsAPortErrorAfterTheConnectTimeout) {
+  SimHarness sim(9);
+  sim.to_host.cut = true;
+  const auto codes = make_codes(10, 9);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 60'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kPortError);
+  EXPECT_EQ(sim.machine().elapsed_ms(), 3000u);
+  EXPECT_FALSE(s.outcome().job_started);
+  // It asked with CONNECT after the first second.
+  EXPECT_GE(std::count(obs.sent_types.begin(), obs.sent_types.end(),
+                       static_cast<uint8_t>(MessageType::kConnect)),
+            2);
+}
+
+TEST(SessionSim, AMissedBootHelloIsRecoveredWithConnect) {
+  SimHarness sim(10);
+  sim.to_host.cut = true;  // the power-on HELLO is lost
+  sim.idle(50);
+  sim.to_host.cut = false;
+  const auto codes = make_codes(50, 10);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 60'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_EQ(obs.sent_types.front(), static_cast<uint8_t>(MessageType::kConnect));
+}
+
+TEST(SessionSim, StepGeometryMismatchIsRefusedBeforeStart) {
+  SimHarness sim(11);
+  const auto codes = make_codes(50, 11);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.0}, options_with_seq(1), sim, obs);
+  sim.run(s, 10'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kUsageOrBadFile);
+  EXPECT_NE(s.outcome().message.find("1 mm per code"), std::string::npos) << s.outcome().message;
+  EXPECT_NE(s.outcome().message.find("1.25 mm per code"), std::string::npos);
+  EXPECT_TRUE(std::find(obs.sent_types.begin(), obs.sent_types.end(),
+                        static_cast<uint8_t>(MessageType::kStart)) == obs.sent_types.end());
+  EXPECT_EQ(sim.machine().controller().state(), ControllerState::kIdle);
+  EXPECT_TRUE(sim.executed.empty());
+}
+
+TEST(SessionSim, BareFileWithoutStepIsAcceptedWithAWarning) {
+  SimHarness sim(12);
+  const auto codes = make_codes(30, 12);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, std::nullopt}, options_with_seq(1), sim, obs);
+  sim.run(s, 30'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone);
+  EXPECT_TRUE(obs.saw_notice("geometry"));
+}
+
+TEST(SessionSim, EmergencyStopIsAFaultNamedInTheOutcome) {
+  SimHarness sim(13);
+  const auto codes = make_codes(400, 13);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 120'000, [&](uint64_t ms) {
+    if (ms == 3000) sim.machine().set_estop(true);
+  });
+  ASSERT_EQ(s.outcome().code, ExitCode::kControllerFault) << s.outcome().message;
+  ASSERT_TRUE(s.outcome().fault.has_value());
+  EXPECT_EQ(*s.outcome().fault, FaultCode::kEmergencyStop);
+  EXPECT_NE(s.outcome().message.find(fault_code_name(FaultCode::kEmergencyStop)), std::string::npos);
+  EXPECT_LE(sim.machine().elapsed_ms(), 3200u);
+}
+
+TEST(SessionSim, PauseHoldsTheControllerAndResumeFinishesTheJob) {
+  SimHarness sim(14);
+  const auto codes = make_codes(300, 14);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  size_t executed_at_hold = 0;
+  sim.run(s, 200'000, [&](uint64_t ms) {
+    if (ms == 2000) s.request_pause(sim.now());
+    if (ms == 3000) {
+      EXPECT_EQ(sim.machine().controller().state(), ControllerState::kHold);
+      executed_at_hold = sim.executed.size();
+    }
+    if (ms == 6000) {
+      EXPECT_EQ(sim.executed.size(), executed_at_hold) << "moved while paused";
+      s.request_resume(sim.now());
+    }
+  });
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_TRUE(obs.saw_notice("pause"));
+  EXPECT_TRUE(obs.saw_notice("resume"));
+  expect_exactly_once(sim.executed, codes);
+}
+
+TEST(SessionSim, AControllerHoldAfterItsWatchdogIsResumed) {
+  SimHarness sim(15);
+  const auto codes = make_codes(300, 15);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 200'000, [&](uint64_t ms) {
+    if (ms == 3000) sim.to_controller.cut = true;  // the controller hears nothing for 0.9 s
+    if (ms == 3900) sim.to_controller.cut = false;
+  });
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_TRUE(obs.saw_notice("hold"));
+  expect_exactly_once(sim.executed, codes);
+}
+
+TEST(SessionSim, AJobLeftByAnEarlierRunIsAbortedBeforeTheNewStart) {
+  SimHarness sim(16);
+  const auto codes = make_codes(300, 16);
+  RecordingObserver obs;
+  {
+    StreamSession crashed(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+    sim.run(crashed, 2000);  // then the sender vanishes without a word
+    ASSERT_FALSE(crashed.finished());
+  }
+  sim.idle(1000);  // the controller's watchdog holds the job
+  ASSERT_EQ(sim.machine().controller().state(), ControllerState::kHold);
+  const size_t before = sim.executed.size();
+  StreamSession resumed(Job{codes, static_cast<uint32_t>(before), 1.25}, options_with_seq(100), sim, obs);
+  sim.run(resumed, 200'000);
+  ASSERT_EQ(resumed.outcome().code, ExitCode::kDone) << resumed.outcome().message;
+  EXPECT_TRUE(obs.saw_notice("stale_job"));
+  expect_exactly_once(sim.executed, codes);
+}
+
+TEST(SessionSim, AStartThatRepeatsTheLastCommandsSeqIsSentAgainWithANewOne) {
+  SimHarness sim(17);
+  const auto codes = make_codes(40, 17);
+  RecordingObserver obs;
+  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(50), sim, obs);
+  sim.run(first, 60'000);
+  ASSERT_EQ(first.outcome().code, ExitCode::kDone);
+  // No boot HELLO this time, so: CONNECT 49, GET_STATUS 50, START 51 -- and the controller's
+  // last executed command was (START, 51).
+  const auto more = make_codes(40, 18);
+  RecordingObserver obs2;
+  SimHarness* s = &sim;
+  s->executed.clear();
+  StreamSession second(Job{more, 0, 1.25}, options_with_seq(49), sim, obs2);
+  sim.run(second, 60'000);
+  ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message;
+  EXPECT_TRUE(obs2.saw_notice("reissue"));
+  expect_exactly_once(sim.executed, more);
+}
+
+TEST(SessionSim, ResumeFromStartsTheControllerAtThatIndex) {
+  SimHarness sim(19);
+  const auto codes = make_codes(200, 19);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 120, 1.25}, options_with_seq(1), sim, obs);
+  sim.run(s, 60'000);
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  expect_exactly_once(sim.executed, codes, 120);
+}
+
+}  // namespace
+}  // namespace autoseal::sender
