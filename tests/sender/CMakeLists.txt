@@ -7,3 +7,15 @@ add_executable(sender_unit_tests
 target_link_libraries(sender_unit_tests PRIVATE autoseal_sender autoseal_sim GTest::gtest_main)
 autoseal_warnings(sender_unit_tests)
 gtest_discover_tests(sender_unit_tests DISCOVERY_TIMEOUT 30)
+
+# Integration: the sealsend program against sealsim over a real pty (and against nothing).
+if(TARGET sealsend AND TARGET sealsim)
+  find_package(nlohmann_json REQUIRED)
+  add_executable(sealsend_cli_tests sealsend_cli_test.cpp)
+  target_link_libraries(sealsend_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(sealsend_cli_tests PRIVATE
+    SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+  add_dependencies(sealsend_cli_tests sealsend sealsim)
+  autoseal_warnings(sealsend_cli_tests)
+  gtest_discover_tests(sealsend_cli_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+endif()

@@ -309,6 +309,14 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
                          {"naks_sent", status->link.naks_sent}};
     }
     event(j);
+    if (o.code != sender::ExitCode::kDone) {
+      // Scripts read the JSON; a person watching still gets the reason on stderr.
+      std::fprintf(stderr, "sealsend: error: %s\n", o.message.c_str());
+      if (!resume_command.empty()) {
+        std::fprintf(stderr, "sealsend: to continue: %s\n", resume_command.c_str());
+      }
+      std::fflush(stderr);
+    }
     return;
   }
   clear_bar();

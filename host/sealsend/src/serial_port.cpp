@@ -177,8 +177,6 @@ SerialPort::SerialPort(const std::string& path, uint32_t baud) : path_(path) {
     t.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS);
     t.c_cflag |= CS8 | CLOCAL | CREAD;
     t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-    t.c_cc[VMIN] = 0;
-    t.c_cc[VTIME] = 0;
     ::cfsetispeed(&t, speed);
     ::cfsetospeed(&t, speed);
     if (::tcsetattr(fd_, TCSANOW, &t) != 0) {
@@ -186,6 +184,14 @@ SerialPort::SerialPort(const std::string& path, uint32_t baud) : path_(path) {
       ::close(fd_);
       throw PortError("cannot configure port " + path + ": " + why);
     }
+  }
+  // VMIN 1, VTIME 0: a non-blocking read with nothing to read fails with EAGAIN. (VMIN 0 would
+  // make it return 0, which Asio rightly takes for the end of the stream.)
+  termios t{};
+  if (::tcgetattr(fd_, &t) == 0) {
+    t.c_cc[VMIN] = 1;
+    t.c_cc[VTIME] = 0;
+    ::tcsetattr(fd_, TCSANOW, &t);
   }
   // One sender per port: a second one would interleave frames with ours.
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {

@@ -166,7 +166,7 @@ void StreamSession::retransmit_command(TimePoint now) {
 void StreamSession::send_start(TimePoint now) {
   phase_ = Phase::kStarting;
   start_sent_ = true;
-  issue_command(StartMsg{job_.first_index, end_}, now, options_.timing.command_timeout);
+  issue_command(StartMsg{job_.first_index, end_}, now, options_.timing.prejob_command_timeout);
 }
 
 // --- receiving --------------------------------------------------------------------------------
@@ -315,7 +315,7 @@ void StreamSession::on_hello_msg(const HelloMsg& hello, TimePoint now) {
   low_water_ = std::max<uint32_t>(1, std::min<uint32_t>(frame_codes_, hello.queue_capacity / 4u));
   command_.active = false;
   phase_ = Phase::kQuerying;
-  issue_command(GetStatusMsg{}, now, options_.timing.command_timeout);
+  issue_command(GetStatusMsg{}, now, options_.timing.prejob_command_timeout);
 }
 
 void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
@@ -337,7 +337,7 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
                  format("the controller is in FAULT (%s); sending CLEAR_FAULT as asked",
                         fault_code_name(status.fault)));
           phase_ = Phase::kClearing;
-          issue_command(ClearFaultMsg{}, now, options_.timing.command_timeout);
+          issue_command(ClearFaultMsg{}, now, options_.timing.prejob_command_timeout);
           return;
         }
         outcome_.fault = status.fault;
@@ -366,7 +366,7 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
                     "%u of %u executed); sending ABORT before the new START",
                     controller_state_name(status.state), status.done_index, status.end_index));
       phase_ = Phase::kClearing;
-      issue_command(AbortMsg{}, now, options_.timing.command_timeout);
+      issue_command(AbortMsg{}, now, options_.timing.prejob_command_timeout);
       return;
     case Phase::kStreaming:
       if (status.end_index == end_) note_indices(status.next_index, status.done_index, now);
@@ -519,7 +519,7 @@ void StreamSession::on_command_acked(const AckMsg& ack, TimePoint now) {
       } else if (phase_ == Phase::kClearing) {
         if (ack.state == ControllerState::kFault) {
           phase_ = Phase::kQuerying;
-          issue_command(GetStatusMsg{}, now, options_.timing.command_timeout);
+          issue_command(GetStatusMsg{}, now, options_.timing.prejob_command_timeout);
         } else {
           send_start(now);
         }
@@ -531,7 +531,7 @@ void StreamSession::on_command_acked(const AckMsg& ack, TimePoint now) {
         send_start(now);
       } else {
         phase_ = Phase::kQuerying;
-        issue_command(GetStatusMsg{}, now, options_.timing.command_timeout);
+        issue_command(GetStatusMsg{}, now, options_.timing.prejob_command_timeout);
       }
       return;
     default:
@@ -551,7 +551,7 @@ void StreamSession::on_command_refused(const NakMsg& nak, TimePoint now) {
                "the controller refused START (not idle); asking for its state again");
         phase_ = Phase::kQuerying;
         start_sent_ = false;
-        issue_command(GetStatusMsg{}, now, options_.timing.command_timeout);
+        issue_command(GetStatusMsg{}, now, options_.timing.prejob_command_timeout);
         return;
       case MessageType::kPause:
       case MessageType::kResume:
@@ -822,8 +822,7 @@ void StreamSession::service(TimePoint now) {
     retransmit_command(now);
   }
   if (phase_ == Phase::kFinished) return;
-  if ((phase_ == Phase::kStarting || phase_ == Phase::kStreaming) &&
-      now - last_rx_ >= options_.timing.link_timeout) {
+  if (phase_ == Phase::kStreaming && now - last_rx_ >= options_.timing.link_timeout) {
     start_abort(ExitCode::kLinkLost,
                 format("link lost: no valid frame from the controller for %.1f s",
                        seconds_of(options_.timing.link_timeout)),
@@ -901,9 +900,6 @@ TimePoint StreamSession::next_deadline() const {
       return t;
     case Phase::kConnecting:
       t = std::min(connect_deadline_, next_probe_);
-      break;
-    case Phase::kStarting:
-      t = last_rx_ + options_.timing.link_timeout;
       break;
     case Phase::kStreaming:
       t = std::min({last_rx_ + options_.timing.link_timeout, rto_deadline(), heartbeat_deadline()});

@@ -53,7 +53,10 @@ struct SessionTiming {
   Duration connect_timeout = std::chrono::milliseconds(3000);      // no HELLO: nobody there
   Duration heartbeat_interval = std::chrono::milliseconds(100);
   Duration link_timeout = std::chrono::milliseconds(2000);         // no valid frame: link lost
-  Duration command_timeout = std::chrono::milliseconds(2000);      // a command never answered
+  Duration command_timeout = std::chrono::milliseconds(2000);      // PAUSE/RESUME never answered
+  // Before the job runs nothing moves, so the handshake's commands (GET_STATUS, CLEAR_FAULT,
+  // ABORT of an earlier job, START) are retried longer: a noisy line still gets through.
+  Duration prejob_command_timeout = std::chrono::milliseconds(10000);
   Duration abort_timeout = std::chrono::milliseconds(2000);        // ABORT never confirmed
   Duration final_status_timeout = std::chrono::milliseconds(500);  // STATUS after the last code
   Duration initial_rto = std::chrono::milliseconds(250);

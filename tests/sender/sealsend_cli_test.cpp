@@ -1,0 +1,418 @@
+// sealsend as the user runs it: bad input (each with its message and exit code, in bounded time),
+// and real jobs against sealsim over a real pseudo-tty: 10,000 codes exactly once under faults in
+// both directions, reset and --resume-from, Ctrl-C, a silent controller, a geometry mismatch.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "process.h"
+
+namespace autoseal::sender::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+const std::string kSealsend = SEALSEND_PATH;
+const std::string kSealsim = SEALSIM_PATH;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "sealsend_test_XXXXXX").string();
+    path_ = ::mkdtemp(pattern.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+// A CODES.txt of n codes (all nine values), with a header.
+std::vector<int> write_codes(const std::string& path, size_t n, uint64_t seed, double step_mm = 1.25) {
+  std::mt19937_64 random(seed);
+  std::vector<int> codes;
+  std::ostringstream text;
+  text << "# format: autoseal-codes 1\n# source: sealsend_cli_test\n# step_mm: " << step_mm
+       << "\n# count: " << n << "\n";
+  for (size_t i = 0; i < n; ++i) {
+    codes.push_back(static_cast<int>(random() % 9));
+    text << codes.back() << "\n";
+  }
+  write_text(path, text.str());
+  return codes;
+}
+
+struct TraceRow {
+  uint32_t index;
+  int code;
+  std::string session;
+};
+
+std::vector<TraceRow> read_trace(const std::string& path) {
+  std::vector<TraceRow> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (cells.size() < 8) continue;
+    rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[1]), cells[7]});
+  }
+  return rows;
+}
+
+std::vector<nlohmann::json> json_lines(const std::string& text) {
+  std::vector<nlohmann::json> events;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '{') events.push_back(nlohmann::json::parse(line, nullptr, false));
+  }
+  return events;
+}
+
+nlohmann::json summary_of(const std::string& text) {
+  for (const auto& e : json_lines(text)) {
+    if (e.is_object() && e.value("event", "") == "summary") return e;
+  }
+  return {};
+}
+
+// sealsim in the background on its pty; stopped (SIGTERM, so it writes its trace) at the end.
+class Sealsim {
+ public:
+  Sealsim(const TempDir& dir, std::vector<std::string> args)
+      : out_(dir.file("sealsim.out")) {
+    std::vector<std::string> argv = {kSealsim};
+    argv.insert(argv.end(), args.begin(), args.end());
+    child_.emplace(argv, out_, dir.file("sealsim.err"));
+    const auto deadline = std::chrono::steady_clock::now() + seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = Child::read_file(out_);
+      const auto nl = text.find('\n');
+      if (nl != std::string::npos) {
+        pty_ = text.substr(0, nl);
+        return;
+      }
+      if (!child_->running()) break;
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    throw std::runtime_error("sealsim did not print its pty: " + Child::read_file(dir.file("sealsim.err")));
+  }
+  ~Sealsim() { stop(); }
+  const std::string& pty() const { return pty_; }
+  void signal(int sig) { child_->signal(sig); }
+  // Stops sealsim and returns its stdout (the stats).
+  std::string stop() {
+    if (child_ && child_->running()) {
+      child_->signal(SIGCONT);
+      child_->signal(SIGTERM);
+      child_->wait(seconds(10));
+    }
+    return Child::read_file(out_);
+  }
+
+ private:
+  std::string out_;
+  std::optional<Child> child_;
+  std::string pty_;
+};
+
+struct SendResult {
+  std::optional<int> code;
+  std::string out;
+  std::string err;
+  double seconds = 0;
+};
+
+SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args, std::chrono::milliseconds timeout,
+                 const std::function<void(Child&)>& during = {}) {
+  std::vector<std::string> argv = {kSealsend};
+  argv.insert(argv.end(), args.begin(), args.end());
+  static int counter = 0;
+  const std::string tag = std::to_string(counter++);
+  const auto start = std::chrono::steady_clock::now();
+  Child child(argv, dir.file("sealsend" + tag + ".out"), dir.file("sealsend" + tag + ".err"));
+  if (during) during(child);
+  SendResult r;
+  r.code = child.wait(timeout);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.out = child.output();
+  r.err = child.errors();
+  return r;
+}
+
+bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+// --- bad input ----------------------------------------------------------------------------------
+
+TEST(SealsendCli, HelpDocumentsEveryExitCodeAndOption) {
+  TempDir dir;
+  const SendResult r = run_sealsend(dir, {"--help"}, seconds(10));
+  ASSERT_EQ(r.code, 0);
+  for (const char* word : {"--port", "--baud", "--resume-from", "--dry-run", "--list", "--json",
+                           "--verbose", "--clear-fault", "SIGUSR1", "SIGUSR2", "Exit codes",
+                           "    0  done", "    2  usage", "    3  port", "    4  controller fault",
+                           "    5  link lost", "    6  controller reset", "  130  aborted"}) {
+    EXPECT_TRUE(contains(r.out, word)) << "missing from --help: " << word;
+  }
+}
+
+TEST(SealsendCli, MissingFileIsExit2NamingTheFile) {
+  TempDir dir;
+  const SendResult r = run_sealsend(dir, {"--dry-run", dir.file("nope.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "nope.txt")) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot open")) << r.err;
+}
+
+TEST(SealsendCli, EmptyFileIsExit2) {
+  TempDir dir;
+  write_text(dir.file("empty.txt"), "");
+  const SendResult r = run_sealsend(dir, {"--port", "/dev/null", dir.file("empty.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "no direction codes")) << r.err;
+}
+
+TEST(SealsendCli, ANineOnLineFourNamesLineFour) {
+  TempDir dir;
+  write_text(dir.file("nine.txt"), "# format: autoseal-codes 1\n3\n4\n9\n2\n");
+  const SendResult r = run_sealsend(dir, {"--dry-run", dir.file("nine.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "nine.txt:4:")) << r.err;
+}
+
+TEST(SealsendCli, ALetterOnLineThreeNamesLineThree) {
+  TempDir dir;
+  write_text(dir.file("letter.txt"), "1\n2\nx\n4\n");
+  const SendResult r = run_sealsend(dir, {"--port", "/dev/null", dir.file("letter.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "letter.txt:3:")) << r.err;
+}
+
+TEST(SealsendCli, ResumeFromPastTheEndIsExit2) {
+  TempDir dir;
+  write_codes(dir.file("c.txt"), 10, 1);
+  const SendResult r = run_sealsend(dir, {"--dry-run", "--resume-from", "10", dir.file("c.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--resume-from 10")) << r.err;
+}
+
+TEST(SealsendCli, NoPortIsAUsageError) {
+  TempDir dir;
+  write_codes(dir.file("c.txt"), 10, 1);
+  const SendResult r = run_sealsend(dir, {dir.file("c.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--port is required")) << r.err;
+}
+
+TEST(SealsendCli, DryRunChecksTheFileAndShowsTheFramesWithoutAPort) {
+  TempDir dir;
+  write_text(dir.file("five.txt"), "# format: autoseal-codes 1\n# step_mm: 1.25\n3\n3\n2\n3\n4\n");
+  const SendResult r = run_sealsend(dir, {"--dry-run", dir.file("five.txt")}, seconds(10));
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The CODES frame of docs/protocol.md's worked example (seq 2 there and here).
+  EXPECT_TRUE(contains(r.out, "04 03 02 08 01 01 01 07 05 33 23 40 41 60 00")) << r.out;
+  EXPECT_TRUE(contains(r.out, "nothing was sent"));
+}
+
+TEST(SealsendCli, APortThatDoesNotExistIsExit3) {
+  TempDir dir;
+  write_codes(dir.file("c.txt"), 10, 1);
+  const SendResult r = run_sealsend(dir, {"--port", dir.file("ttyNOPE"), dir.file("c.txt")}, seconds(10));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_TRUE(contains(r.err, "ttyNOPE")) << r.err;
+  EXPECT_LT(r.seconds, 2.0);
+}
+
+TEST(SealsendCli, APortWhereNothingAnswersIsExit3AfterTheConnectTimeout) {
+  TempDir dir;
+  write_codes(dir.file("c.txt"), 10, 1);
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);  // nobody reads or answers
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string slave = ::ptsname(master);
+  const SendResult r = run_sealsend(dir, {"--port", slave, dir.file("c.txt")}, seconds(15));
+  ::close(master);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_TRUE(contains(r.err, "no controller answered")) << r.err;
+  EXPECT_GE(r.seconds, 2.9);
+  EXPECT_LT(r.seconds, 6.0);
+}
+
+// --- against sealsim ----------------------------------------------------------------------------
+
+TEST(SealsendSim, TenThousandCodesExactlyOnceWithFaultsInBothDirections) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 10000, 42);
+  Sealsim sim(dir, {"--speed", "50", "--seed", "42", "--trace", dir.file("trace.csv"),
+                    "--rx-corrupt", "1e-3", "--tx-corrupt", "1e-3", "--rx-drop", "0.01",
+                    "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
+                    "--rx-garbage-rate", "0.05", "--tx-garbage-rate", "0.05"});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(240));
+  const std::string stats = sim.stop();
+  ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;
+  const auto summary = summary_of(r.out);
+  EXPECT_EQ(summary.value("done_index", 0u), 10000u);
+  EXPECT_GT(summary.value("invalid_frames", 0u), 0u) << "the faults must have bitten";
+  EXPECT_GT(summary.value("rewinds", 0u) + summary.value("timeouts", 0u), 0u);
+  // sealsim really injected faults both ways.
+  EXPECT_FALSE(contains(stats, "injected to controller: corrupted 0, dropped 0")) << stats;
+  EXPECT_FALSE(contains(stats, "injected to host:       corrupted 0, dropped 0")) << stats;
+  const auto trace = read_trace(dir.file("trace.csv"));
+  ASSERT_EQ(trace.size(), codes.size());
+  for (size_t i = 0; i < trace.size(); ++i) {
+    ASSERT_EQ(trace[i].index, i) << "trace row " << i;
+    ASSERT_EQ(trace[i].code, codes[i]) << "index " << i;
+    ASSERT_EQ(trace[i].session, trace[0].session);
+  }
+}
+
+TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwice) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 800, 7);
+  Sealsim sim(dir, {"--speed", "20", "--seed", "7", "--reset-at-index", "300", "--trace",
+                    dir.file("trace.csv")});
+  const SendResult first = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+  ASSERT_EQ(first.code, 6) << first.err;
+  const auto summary = summary_of(first.out);
+  const uint32_t reported = summary.value("done_index", 0u);
+  const uint32_t acked = summary.value("acked_index", 0u);
+  EXPECT_TRUE(contains(first.err, "reset")) << first.err;
+  EXPECT_TRUE(contains(first.err, "--resume-from " + std::to_string(reported))) << first.err;
+  // What really ran before the reset: the trace (on the robot, the user sees where the bead ends).
+  // sealsend never claims more than ran, and names the codes that may have run.
+  std::this_thread::sleep_for(milliseconds(300));
+  const uint32_t truth = 300;
+  EXPECT_LE(reported, truth);
+  EXPECT_GE(acked, truth);
+  const SendResult second = run_sealsend(
+      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(truth), dir.file("job.txt")},
+      seconds(60));
+  ASSERT_EQ(second.code, 0) << second.err;
+  sim.stop();
+  const auto trace = read_trace(dir.file("trace.csv"));
+  std::map<uint32_t, int> seen;
+  for (const TraceRow& row : trace) {
+    ++seen[row.index];
+    EXPECT_EQ(row.code, codes[row.index]);
+  }
+  ASSERT_EQ(seen.size(), codes.size());
+  for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
+  // In order within each session, and two sessions.
+  for (size_t i = 1; i < trace.size(); ++i) {
+    if (trace[i].session == trace[i - 1].session) {
+      ASSERT_EQ(trace[i].index, trace[i - 1].index + 1);
+    }
+  }
+  EXPECT_NE(trace.front().session, trace.back().session);
+}
+
+TEST(SealsendSim, CtrlCMidJobAbortsConfirmsMotorsOffAndExits130) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 3000, 9);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "9", "--trace", dir.file("trace.csv")});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(30),
+                             [](Child& child) {
+                               std::this_thread::sleep_for(seconds(3));
+                               child.signal(SIGINT);
+                             });
+  ASSERT_EQ(r.code, 130) << r.err;
+  const auto summary = summary_of(r.out);
+  EXPECT_TRUE(summary.value("motors_off_confirmed", false)) << r.out;
+  const uint32_t done = summary.value("done_index", 0u);
+  EXPECT_GT(done, 0u);
+  EXPECT_LT(done, 3000u);
+  EXPECT_LT(r.seconds, 6.0);
+  // Nothing runs after the abort: the trace does not grow while we wait.
+  std::this_thread::sleep_for(seconds(1));
+  sim.stop();
+  const auto trace = read_trace(dir.file("trace.csv"));
+  EXPECT_LE(trace.size(), done + 2u);
+  EXPECT_GE(trace.size(), done);
+}
+
+TEST(SealsendSim, AControllerThatFallsSilentMidJobIsExit5InBoundedTime) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 3000, 11);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "11"});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), dir.file("job.txt")}, seconds(30),
+                             [&](Child&) {
+                               std::this_thread::sleep_for(seconds(2));
+                               sim.signal(SIGSTOP);
+                             });
+  sim.signal(SIGCONT);
+  EXPECT_EQ(r.code, 5) << r.err;
+  EXPECT_TRUE(contains(r.err, "link lost")) << r.err;
+  EXPECT_LT(r.seconds, 2.0 + 2.0 + 1.0 + 1.5);
+}
+
+TEST(SealsendSim, AStepGeometryMismatchIsRefusedWithAnExplanation) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 100, 12, 1.0);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "12", "--trace", dir.file("trace.csv")});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), dir.file("job.txt")}, seconds(15));
+  sim.stop();
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "step geometry mismatch")) << r.err;
+  EXPECT_TRUE(contains(r.err, "Nothing was sent")) << r.err;
+  EXPECT_TRUE(read_trace(dir.file("trace.csv")).empty());
+}
+
+TEST(SealsendSim, SignalsPauseAndResumeTheJob) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 400, 13);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "13", "--trace", dir.file("trace.csv")});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60),
+                             [](Child& child) {
+                               std::this_thread::sleep_for(seconds(1));
+                               child.signal(SIGUSR1);
+                               std::this_thread::sleep_for(seconds(2));
+                               child.signal(SIGUSR2);
+                             });
+  sim.stop();
+  ASSERT_EQ(r.code, 0) << r.err;
+  bool paused = false, resumed = false, held = false;
+  for (const auto& e : json_lines(r.out)) {
+    if (!e.is_object()) continue;
+    if (e.value("kind", "") == "pause") paused = true;
+    if (e.value("kind", "") == "resume") resumed = true;
+    if (e.value("event", "") == "status" && e.value("state", "") == "HOLD") held = true;
+  }
+  EXPECT_TRUE(paused);
+  EXPECT_TRUE(resumed);
+  EXPECT_TRUE(held);
+  EXPECT_EQ(read_trace(dir.file("trace.csv")).size(), 400u);
+}
+
+}  // namespace
+}  // namespace autoseal::sender::testing
