@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <set>
 #include <string>
 #include <vector>
@@ -29,6 +30,8 @@ struct Case {
   // issue's bar is kept as a DISABLED_ test so the gap stays visible.
   double regression_bar = 0.0;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 double bar_for(cv::Size size) { return size.width >= 1600 ? 1.15 : 1.8; }
 
@@ -87,9 +90,9 @@ TEST_P(SyntheticPhoto, PathClosesAndFollowsTheTrueOutline) {
   }
 }
 
-class DISABLED_IssueBarNotYetMet : public ::testing::TestWithParam<Case> {};
+class IssueBarNotYetMet : public ::testing::TestWithParam<Case> {};
 
-TEST_P(DISABLED_IssueBarNotYetMet, MeetsTheIssueBar) {
+TEST_P(IssueBarNotYetMet, MeetsTheIssueBar) {
   EXPECT_LE(run_case(GetParam()), bar_for(GetParam().scene.size));
 }
 
@@ -157,7 +160,7 @@ std::vector<Case> with_regression_bars(bool below_bar_only) {
 std::string case_name(const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticPhoto, ::testing::ValuesIn(with_regression_bars(false)), case_name);
-INSTANTIATE_TEST_SUITE_P(Scenes, DISABLED_IssueBarNotYetMet, ::testing::ValuesIn(with_regression_bars(true)), case_name);
+INSTANTIATE_TEST_SUITE_P(DISABLED_Scenes, IssueBarNotYetMet, ::testing::ValuesIn(with_regression_bars(true)), case_name);
 
 }  // namespace
 }  // namespace autoseal::vision
