@@ -9,13 +9,15 @@ JobClient::JobClient(Writer writer, std::vector<DirectionCode> codes)
 
 template <typename Message>
 void JobClient::send(const Message& message, uint8_t seq) {
-  uint8_t wire[kMaxWireFrameSize];
-  const size_t n = encode_message(message, seq, wire, sizeof wire);
+  // A leading delimiter ends whatever line noise came before, so noise costs at most one frame.
+  uint8_t wire[kMaxWireFrameSize + 1];
+  wire[0] = kFrameDelimiter;
+  const size_t n = encode_message(message, seq, wire + 1, sizeof wire - 1);
   if (n == 0) {
     error_ = "cannot encode a request";
     return;
   }
-  writer_(wire, n);
+  writer_(wire, n + 1);
   ++stats_.frames_sent;
   last_send_ms_ = now_ms_;
   have_sent_ = true;

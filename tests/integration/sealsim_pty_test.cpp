@@ -1,0 +1,315 @@
+// Integration over a real pseudo-tty: start sealsim, talk to it with the common/ codec through
+// the slave device, run a few hundred codes, then check sealsim's trace: every index executed
+// once, in order. Simulated time runs fast (--speed); every wait has a generous wall-clock bound
+// and the child is always killed.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "autoseal/sim/job_client.h"
+#include "autoseal/sim/reference_paths.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// sealsim as a child process; killed and reaped on destruction whatever happened.
+class SealsimProcess {
+ public:
+  explicit SealsimProcess(const std::vector<std::string>& args) {
+    int out[2];
+    if (pipe(out) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], STDOUT_FILENO);
+      close(out[0]);
+      close(out[1]);
+      std::vector<char*> argv;
+      std::string exe = SEALSIM_PATH;
+      argv.push_back(exe.data());
+      std::vector<std::string> copy = args;
+      for (std::string& a : copy) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(out[1]);
+    stdout_ = out[0];
+  }
+  ~SealsimProcess() {
+    if (pid_ > 0 && !reaped_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (stdout_ >= 0) close(stdout_);
+  }
+  SealsimProcess(const SealsimProcess&) = delete;
+  SealsimProcess& operator=(const SealsimProcess&) = delete;
+
+  // The first line of stdout (the pty path), waiting at most `timeout`.
+  std::string first_line(std::chrono::milliseconds timeout) {
+    std::string line;
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      pollfd p{stdout_, POLLIN, 0};
+      if (poll(&p, 1, 50) <= 0) continue;
+      char c;
+      if (read(stdout_, &c, 1) != 1) break;
+      if (c == '\n') return line;
+      line += c;
+    }
+    return {};
+  }
+
+  // Waits for exit; -1 on timeout (the destructor kills it then).
+  int wait_exit(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      drain_stdout();
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        reaped_ = true;
+        drain_stdout();
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      usleep(10000);
+    }
+    return -1;
+  }
+  void terminate() { kill(pid_, SIGTERM); }
+  const std::string& output() const { return output_; }
+
+ private:
+  void drain_stdout() {
+    char buf[512];
+    for (;;) {
+      pollfd p{stdout_, POLLIN, 0};
+      if (poll(&p, 1, 0) <= 0) return;
+      const ssize_t n = read(stdout_, buf, sizeof buf);
+      if (n <= 0) return;
+      output_.append(buf, static_cast<size_t>(n));
+    }
+  }
+
+  pid_t pid_ = -1;
+  int stdout_ = -1;
+  bool reaped_ = false;
+  std::string output_;
+};
+
+struct TraceRow {
+  uint32_t index;
+  int code;
+  int target_x, target_y;
+  double x_mm, y_mm, t_s;
+  std::string session;
+};
+
+std::vector<TraceRow> read_trace(const std::string& path, std::string* header) {
+  std::ifstream in(path);
+  std::vector<TraceRow> rows;
+  std::getline(in, *header);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream is(line);
+    TraceRow r{};
+    is >> r.index >> r.code >> r.target_x >> r.target_y >> r.x_mm >> r.y_mm >> r.t_s >> r.session;
+    if (is) rows.push_back(r);
+  }
+  return rows;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::string(::testing::TempDir()) + "/autoseal_" + std::to_string(getpid()) + "_" + name);
+}
+
+struct JobResult {
+  bool done = false;
+  std::string error;
+  autoseal::sim::JobClientStats stats;
+};
+
+// Runs the codes through the pty at `path` until the client is done or `timeout` passes.
+JobResult run_job(const std::string& path, const std::vector<autoseal::DirectionCode>& codes,
+                  std::chrono::milliseconds timeout) {
+  JobResult result;
+  const int fd = open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) {
+    result.error = "cannot open " + path;
+    return result;
+  }
+  termios t{};
+  tcgetattr(fd, &t);
+  cfmakeraw(&t);
+  tcsetattr(fd, TCSANOW, &t);
+  autoseal::sim::JobClient client(
+      [fd](const uint8_t* data, size_t size) {
+        while (size > 0) {
+          const ssize_t n = write(fd, data, size);
+          if (n < 0 && errno == EAGAIN) {
+            pollfd p{fd, POLLOUT, 0};
+            poll(&p, 1, 10);
+            continue;
+          }
+          if (n <= 0) return;  // sealsim is gone: the job times out and the test says so
+          data += n;
+          size -= static_cast<size_t>(n);
+        }
+      },
+      codes);
+  client.retransmit_ms = 100;
+  const auto start = Clock::now();
+  uint8_t buf[1024];
+  while (!client.done() && !client.failed() && Clock::now() - start < timeout) {
+    pollfd p{fd, POLLIN, 0};
+    poll(&p, 1, 5);
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n > 0) client.on_bytes(buf, static_cast<size_t>(n));
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
+    client.poll(static_cast<uint64_t>(ms.count()));
+  }
+  close(fd);
+  result.done = client.done();
+  result.error = client.failed() ? client.error() : (client.done() ? "" : "timed out");
+  result.stats = client.stats();
+  return result;
+}
+
+constexpr auto kStartTimeout = std::chrono::seconds(10);
+constexpr auto kJobTimeout = std::chrono::seconds(30);
+
+std::vector<std::string> base_args(const std::string& trace, const std::string& link) {
+  return {"--speed", "20", "--seed", "7", "--trace", trace, "--link", link, "--exit-after-job"};
+}
+
+TEST(SealsimPty, RunsAJobAndTracesEveryIndexOnceInOrder) {
+  const std::string trace = temp_path("clean.csv");
+  const std::string link = temp_path("clean.pty");
+  const std::string plot = temp_path("clean.svg");
+  auto args = base_args(trace, link);
+  args.insert(args.end(), {"--plot", plot});
+  SealsimProcess sim(args);
+  const std::string pty = sim.first_line(kStartTimeout);
+  ASSERT_FALSE(pty.empty()) << "sealsim printed no pty path";
+  char target[256] = {};
+  ASSERT_GT(readlink(link.c_str(), target, sizeof target - 1), 0) << "--link missing";
+  EXPECT_EQ(pty, target);
+
+  const auto codes = autoseal::sim::closed_contour(320);
+  const JobResult job = run_job(link, codes, kJobTimeout);
+  if (!job.done) sim.terminate();
+  ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
+  ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
+  EXPECT_NE(sim.output().find("codes executed:      320"), std::string::npos) << sim.output();
+  EXPECT_EQ(access(link.c_str(), F_OK), -1) << "--link not removed on exit";
+  EXPECT_EQ(access(plot.c_str(), F_OK), 0) << "no plot written";
+
+  std::string header;
+  const auto rows = read_trace(trace, &header);
+  EXPECT_EQ(header, "index,code,target_x_steps,target_y_steps,x_mm,y_mm,t_s,session");
+  ASSERT_EQ(rows.size(), codes.size());
+  const auto points = autoseal::sim::lattice_points(codes);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].index, i);
+    EXPECT_EQ(rows[i].code, autoseal::to_value(codes[i]));
+    EXPECT_EQ(rows[i].target_x, points[i + 1].x);
+    EXPECT_EQ(rows[i].target_y, points[i + 1].y);
+    EXPECT_NEAR(rows[i].x_mm, points[i + 1].x * 1.25, 0.6) << "row " << i;
+    EXPECT_NEAR(rows[i].y_mm, points[i + 1].y * 1.25, 0.6) << "row " << i;
+    if (i > 0) {
+      EXPECT_GE(rows[i].t_s, rows[i - 1].t_s);
+    }
+  }
+  // A closed path: the carriage ends where it started, within the completion tolerance
+  // (24 counts = 0.0625 mm).
+  EXPECT_NEAR(rows.back().x_mm, 0.0, 0.0626);
+  EXPECT_NEAR(rows.back().y_mm, 0.0, 0.0626);
+}
+
+TEST(SealsimPty, SurvivesInjectedLinkFaults) {
+  const std::string trace = temp_path("faults.csv");
+  const std::string link = temp_path("faults.pty");
+  auto args = base_args(trace, link);
+  args.insert(args.end(), {"--rx-corrupt", "0.002", "--rx-drop", "0.002", "--rx-duplicate", "0.002",
+                           "--rx-garbage-rate", "0.5", "--tx-corrupt", "0.002", "--tx-drop", "0.002",
+                           "--tx-duplicate", "0.002", "--tx-garbage-rate", "0.5"});
+  SealsimProcess sim(args);
+  ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
+  const auto codes = autoseal::sim::closed_contour(320);
+  const JobResult job = run_job(link, codes, kJobTimeout);
+  if (!job.done) sim.terminate();
+  ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
+  ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
+  // The faults really happened, and were recovered from.
+  EXPECT_EQ(sim.output().find("injected to controller: corrupted 0,"), std::string::npos) << sim.output();
+  EXPECT_GT(job.stats.retransmits + job.stats.naks + job.stats.corrupt_replies, 0u);
+
+  std::string header;
+  const auto rows = read_trace(trace, &header);
+  ASSERT_EQ(rows.size(), codes.size());
+  for (size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].index, i);
+}
+
+TEST(SealsimPty, ControllerResetMidJobIsSeenAndTheJobResumes) {
+  const std::string trace = temp_path("reset.csv");
+  const std::string link = temp_path("reset.pty");
+  auto args = base_args(trace, link);
+  args.insert(args.end(), {"--reset-at-index", "100"});
+  SealsimProcess sim(args);
+  ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
+  const auto codes = autoseal::sim::closed_contour(240);
+  const JobResult job = run_job(link, codes, kJobTimeout);
+  if (!job.done) sim.terminate();
+  ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
+  EXPECT_EQ(job.stats.resets_seen, 1u);
+  ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
+
+  std::string header;
+  const auto rows = read_trace(trace, &header);
+  ASSERT_FALSE(rows.empty());
+  // Two sessions; in each, indices run consecutively; the first ends at 99; together they cover
+  // every index (the host may re-send a few codes it had not seen done before the reset).
+  std::map<std::string, std::vector<uint32_t>> by_session;
+  std::vector<std::string> order;
+  for (const auto& r : rows) {
+    if (by_session.find(r.session) == by_session.end()) order.push_back(r.session);
+    by_session[r.session].push_back(r.index);
+  }
+  ASSERT_EQ(order.size(), 2u);
+  const auto& first = by_session[order[0]];
+  const auto& second = by_session[order[1]];
+  EXPECT_EQ(first.front(), 0u);
+  EXPECT_EQ(first.back(), 99u);
+  for (size_t i = 1; i < first.size(); ++i) EXPECT_EQ(first[i], first[i - 1] + 1);
+  for (size_t i = 1; i < second.size(); ++i) EXPECT_EQ(second[i], second[i - 1] + 1);
+  EXPECT_LE(second.front(), 100u);
+  EXPECT_EQ(second.back(), codes.size() - 1);
+}
+
+TEST(SealsimPty, CleanExitOnSigterm) {
+  const std::string link = temp_path("term.pty");
+  SealsimProcess sim({"--speed", "5", "--link", link});
+  ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
+  sim.terminate();
+  EXPECT_EQ(sim.wait_exit(std::chrono::seconds(10)), 0);
+  EXPECT_NE(sim.output().find("sealsim stats"), std::string::npos);
+  EXPECT_EQ(access(link.c_str(), F_OK), -1);
+}
+
+}  // namespace
