@@ -1,0 +1,108 @@
+// bench_sender: bytes on the wire per code for a 10,000-code job at 115200 baud, both directions,
+// all framing, ACKs, heartbeats and retransmits included, and the controller's queue underruns
+// after the first fill. Two runs: the session against the firmware core in simulated real time
+// (speed 1, deterministic), and sealsend against sealsim over a real pty at --speed (argv[1],
+// default 50). Prints figures; not a timed test.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "../sender/process.h"
+#include "../sender/sim_harness.h"
+
+using namespace autoseal;
+using namespace autoseal::sender;
+
+namespace {
+
+constexpr size_t kCodes = 10000;
+
+void print_in_process() {
+  testing::SimHarness sim(1, 115200);
+  const auto codes = testing::make_codes(kCodes, 1);
+  testing::RecordingObserver obs;
+  SessionOptions options;
+  StreamSession s(Job{codes, 0, 1.25}, options, sim, obs);
+  sim.run(s, 3'600'000);
+  const SessionStats& st = s.stats();
+  const double seconds = sim.machine().time_s();
+  std::printf("in-process, firmware core on SimMachine, 115200 baud, real time (speed 1):\n");
+  std::printf("  result %s in %.1f s simulated (%.1f codes/s)\n", exit_code_name(s.outcome().code),
+              seconds, static_cast<double>(kCodes) / seconds);
+  std::printf("  host->controller %llu B, controller->host %llu B: %.3f B per code\n",
+              static_cast<unsigned long long>(st.tx_bytes), static_cast<unsigned long long>(st.rx_bytes),
+              static_cast<double>(st.tx_bytes + st.rx_bytes) / kCodes);
+  const uint64_t hb_frames = st.heartbeats;
+  const double hb_tx = static_cast<double>(st.tx_heartbeat_bytes);
+  const double hb_rx = static_cast<double>(hb_frames) * 23.0;  // each answered by a 23-byte ACK
+  const double stream = static_cast<double>(st.tx_bytes + st.rx_bytes) - hb_tx - hb_rx;
+  std::printf("  of which heartbeats and their ACKs: %llu x (%.0f + 23) B = %.3f B per code; "
+              "streaming alone (CODES, commands, their answers): %.3f B per code\n",
+              static_cast<unsigned long long>(hb_frames),
+              hb_frames ? hb_tx / static_cast<double>(hb_frames) : 0.0, (hb_tx + hb_rx) / kCodes,
+              stream / kCodes);
+  std::printf("  retransmitted codes %llu, underruns after first fill %u\n",
+              static_cast<unsigned long long>(st.codes_retransmitted),
+              s.last_status() ? s.last_status()->underruns : 9999u);
+}
+
+void print_over_pty(double speed) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("bench_sender_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "job.txt");
+    f << "# format: autoseal-codes 1\n# step_mm: 1.25\n";
+    for (DirectionCode c : testing::make_codes(kCodes, 2)) f << int(to_value(c)) << "\n";
+  }
+  const std::string speed_text = std::to_string(speed);
+  testing::Child sim({SEALSIM_PATH, "--baud", "115200", "--speed", speed_text, "--seed", "3"},
+                     (dir / "sim.out").string(), (dir / "sim.err").string());
+  std::string pty;
+  for (int i = 0; i < 500 && pty.empty(); ++i) {
+    const std::string text = testing::Child::read_file((dir / "sim.out").string());
+    if (text.find('\n') != std::string::npos) pty = text.substr(0, text.find('\n'));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  testing::Child send({SEALSEND_PATH, "--port", pty, "--json", (dir / "job.txt").string()},
+                      (dir / "send.out").string(), (dir / "send.err").string());
+  const auto rc = send.wait(std::chrono::minutes(20));
+  sim.signal(SIGTERM);
+  sim.wait(std::chrono::seconds(10));
+  nlohmann::json summary;
+  std::istringstream lines(send.output());
+  std::string line;
+  while (std::getline(lines, line)) {
+    auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_object() && j.value("event", "") == "summary") summary = j;
+  }
+  std::printf("sealsend against sealsim over a pty, 115200 baud emulated, --speed %.0f:\n", speed);
+  if (!rc || summary.is_null()) {
+    std::printf("  FAILED (exit %d): %s\n", rc.value_or(-1), send.errors().c_str());
+    return;
+  }
+  const double tx = summary["tx_bytes"], rx = summary["rx_bytes"];
+  std::printf("  result %s in %.1f s wall\n", summary.value("result", "?").c_str(),
+              summary.value("seconds", 0.0));
+  std::printf("  host->controller %.0f B, controller->host %.0f B: %.3f B per code\n", tx, rx,
+              (tx + rx) / kCodes);
+  std::printf("  heartbeats %llu, retransmitted codes %llu, underruns after first fill %u\n",
+              summary.value("heartbeats", 0ull), summary.value("codes_retransmitted", 0ull),
+              summary["controller"].value("underruns", 9999u));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double speed = argc > 1 ? std::stod(argv[1]) : 50.0;
+  std::printf("bench_sender: %zu codes, target <= 0.7 B per code and 0 underruns\n", kCodes);
+  print_in_process();
+  print_over_pty(speed);
+  return 0;
+}
