@@ -357,8 +357,7 @@ TEST(SealsendSim, CtrlCMidJobAbortsConfirmsMotorsOffAndExits130) {
   std::this_thread::sleep_for(seconds(1));
   sim.stop();
   const auto trace = read_trace(dir.file("trace.csv"));
-  EXPECT_LE(trace.size(), done + 2u);
-  EXPECT_GE(trace.size(), done);
+  EXPECT_EQ(trace.size(), done) << "the ABORT's ACK names where the motors stopped";
 }
 
 TEST(SealsendSim, AControllerThatFallsSilentMidJobIsExit5InBoundedTime) {

@@ -144,6 +144,7 @@ TEST(SessionSim, AbortSendsAbortAndConfirmsMotorsOff) {
   EXPECT_TRUE(std::find(obs.sent_types.begin(), obs.sent_types.end(),
                         static_cast<uint8_t>(MessageType::kAbort)) != obs.sent_types.end());
   const size_t executed = sim.executed.size();
+  EXPECT_EQ(s.outcome().done_index, executed) << "the ABORT's ACK tells where the motors stopped";
   EXPECT_GT(executed, 10u);
   EXPECT_LT(executed, codes.size());
   sim.idle(2000);

@@ -414,6 +414,10 @@ void StreamSession::on_ack_msg(const AckMsg& ack, TimePoint now) {
   }
   if (frame.valid) frame.answered = true;
   state_ = ack.state;
+  // Indices first: an ABORT's ACK carries the exact index the motors stopped at.
+  if (job_started_ && frame.valid && frame.in_job) {
+    note_indices(ack.next_index, ack.done_index, now);
+  }
   if (command_.active && ack.acked_seq == command_.seq && frame.valid &&
       frame.type == command_.type && answered_by_ack(command_.type)) {
     on_command_acked(ack, now);
@@ -422,7 +426,6 @@ void StreamSession::on_ack_msg(const AckMsg& ack, TimePoint now) {
   if (!job_started_ || !frame.valid || !frame.in_job) return;  // answers from before the job
   if (phase_ != Phase::kStreaming && phase_ != Phase::kFinishing) return;
 
-  note_indices(ack.next_index, ack.done_index, now);
   const uint64_t window = static_cast<uint64_t>(ack.next_index) + ack.credit;
   window_end_ = static_cast<uint32_t>(std::min<uint64_t>(window, end_));
   window_time_ = now;
