@@ -2,6 +2,8 @@
 // contour part choice and refinement, field frame, inset, lattice resampling and codes.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <functional>
 #include <filesystem>
@@ -248,18 +250,48 @@ TEST(ContourMethod, RefinementFindsTheSubPixelEdge) {
   const PartOutline part = choose_part(close_edge_gaps(edges.edges, 1), rules);
   ASSERT_TRUE(part.closed);
   const std::vector<cv::Point2d> refined = refine_outline(image, part.contour, 1);
+  ASSERT_GE(refined.size(), part.contour.size() / 2);
   double worst = 0.0;
   double mean = 0.0;
   double mean_raw = 0.0;
-  for (size_t i = 0; i < refined.size(); ++i) {
-    const double error = std::abs(std::hypot(refined[i].x - 100.4, refined[i].y - 99.7) - 60.3);
+  for (const cv::Point2d& p : refined) {
+    const double error = std::abs(std::hypot(p.x - 100.4, p.y - 99.7) - 60.3);
     worst = std::max(worst, error);
     mean += error / static_cast<double>(refined.size());
-    mean_raw += std::abs(std::hypot(part.contour[i].x - 100.4, part.contour[i].y - 99.7) - 60.3) / static_cast<double>(refined.size());
   }
-  EXPECT_LT(mean, 0.3);  // measured 0.22 px (mean absolute)
-  EXPECT_LT(mean, mean_raw);
-  EXPECT_LT(worst, 0.75);  // measured 0.69 px: a few points with a poorly estimated normal
+  for (const cv::Point& p : part.contour) {
+    mean_raw += std::abs(std::hypot(p.x - 100.4, p.y - 99.7) - 60.3) / static_cast<double>(part.contour.size());
+  }
+  std::printf("refinement: mean %.3f px, worst %.3f px (coarse contour: mean %.3f px)\n", mean, worst, mean_raw);
+  EXPECT_LT(mean, 0.1);  // the mid-level iso-contour of an area-sampled disc
+  EXPECT_LT(mean, mean_raw / 3);
+  EXPECT_LT(worst, 0.25);
+}
+
+TEST(ContourMethod, RefinementIgnoresALightingGradient) {
+  // A bright square (edges at x = 40.3 and 159.6, y = 30.2 and 129.7) on a dark background, the
+  // whole image lit from the left: 100 % at the left edge, 45 % at the right. The midway level is
+  // local, so neither side moves.
+  cv::Mat fine(1600, 1600, CV_32F, cv::Scalar(25));
+  cv::rectangle(fine, cv::Point(static_cast<int>(40.3 * 8 + 3.5 + 0.5), static_cast<int>(30.2 * 8 + 3.5 + 0.5)),
+                cv::Point(static_cast<int>(159.6 * 8 + 3.5 - 0.5), static_cast<int>(129.7 * 8 + 3.5 - 0.5)), cv::Scalar(190), cv::FILLED);
+  for (int x = 0; x < fine.cols; ++x) fine.col(x) *= 1.0 - 0.55 * x / fine.cols;
+  cv::Mat image;
+  cv::resize(fine, image, cv::Size(200, 200), 0, 0, cv::INTER_AREA);
+  cv::GaussianBlur(image, image, cv::Size(), 0.7);
+  image.convertTo(image, CV_8U);
+  const EdgeMap edges = detect_edges(image);
+  PartRules rules;
+  rules.grown_by = 1;
+  const PartOutline part = choose_part(close_edge_gaps(edges.edges, 1), rules);
+  ASSERT_TRUE(part.closed);
+  const std::vector<cv::Point2d> refined = refine_outline(image, part.contour, 1);
+  double worst = 0.0;
+  for (const cv::Point2d& p : refined) {
+    if (p.y > 40 && p.y < 120) worst = std::max(worst, std::min(std::abs(p.x - 40.3), std::abs(p.x - 159.6)));
+    if (p.x > 50 && p.x < 150) worst = std::max(worst, std::min(std::abs(p.y - 30.2), std::abs(p.y - 129.7)));
+  }
+  EXPECT_LT(worst, 0.15) << "px";
 }
 
 TEST(ContourMethod, CornerRestorationSharpensPolygonCorners) {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <map>
 #include <ostream>
 #include <set>
 #include <string>
@@ -25,10 +24,6 @@ struct Case {
   std::string name;
   SceneOptions scene;
   Method method = Method::kContour;
-  // > 0: this case does not meet the issue's bar yet (concave junction of an arc and a line at
-  // 1.25 mm/px, see docs/vision.md "Limits"); it is held to this measured regression bar and the
-  // issue's bar is kept as a DISABLED_ test so the gap stays visible.
-  double regression_bar = 0.0;
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
@@ -83,17 +78,7 @@ TEST_P(SyntheticPhoto, PathClosesAndFollowsTheTrueOutline) {
   const Case& c = GetParam();
   const double hausdorff = run_case(c);
   RecordProperty("hausdorff_mm", std::to_string(hausdorff));
-  if (c.regression_bar > 0.0) {
-    EXPECT_LE(hausdorff, c.regression_bar) << "worse than the measured regression bar";
-  } else {
-    EXPECT_LE(hausdorff, bar_for(c.scene.size));
-  }
-}
-
-class IssueBarNotYetMet : public ::testing::TestWithParam<Case> {};
-
-TEST_P(IssueBarNotYetMet, MeetsTheIssueBar) {
-  EXPECT_LE(run_case(GetParam()), bar_for(GetParam().scene.size));
+  EXPECT_LE(hausdorff, bar_for(c.scene.size));
 }
 
 SceneOptions make(PartKind kind, cv::Size size) {
@@ -142,25 +127,28 @@ std::vector<Case> cases() {
   return out;
 }
 
-// Measured on this pipeline; see Case::regression_bar.
-const std::map<std::string, double> kRegressionBars = {
-    {"plate_with_ears_320_contour", 2.7}, {"engine_block_320_contour", 2.1}, {"plate_with_ears_320_paper", 2.3},
-    {"dim_light_320", 2.3}, {"noisy_jpeg_320", 2.1}, {"camera_4000", 1.3}};
-
-std::vector<Case> with_regression_bars(bool below_bar_only) {
-  std::vector<Case> out;
-  for (Case c : cases()) {
-    const auto found = kRegressionBars.find(c.name);
-    if (found != kRegressionBars.end()) c.regression_bar = found->second;
-    if (!below_bar_only || c.regression_bar > 0.0) out.push_back(c);
-  }
-  return out;
+// The paper's quadrant scan takes, per column, one run from the top and one from the bottom of the
+// projection box: the top edge of the L bracket's foot lies below the centre row and is never reached,
+// so the path cuts across from the upright to the end of the foot. The failure is by construction
+// (docs/vision.md, "Limits of the paper's method"); the contour method follows the foot.
+TEST(PaperMethodLimits, LBracketFootIsCutAcross) {
+  const scene::Scene scene = scene::render_scene(make(PartKind::kLBracket, {1600, 1200}));
+  SealpathOptions options;
+  options.field = FieldSize{400.0, 300.0};
+  options.method = Method::kPaper;
+  const SealpathResult paper = run_sealpath(to_gray8(scene.image), options);
+  const double paper_error = scene::hausdorff_mm(integrated_path_mm(paper), scene.outline_mm);
+  options.method = Method::kContour;
+  const SealpathResult contour = run_sealpath(to_gray8(scene.image), options);
+  const double contour_error = scene::hausdorff_mm(integrated_path_mm(contour), scene.outline_mm);
+  std::printf("L bracket 1600: paper %.2f mm, contour %.2f mm\n", paper_error, contour_error);
+  EXPECT_GT(paper_error, 20.0);  // the foot's top edge (70 mm high, 160 mm long) is skipped
+  EXPECT_LE(contour_error, 1.15);
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticPhoto, ::testing::ValuesIn(with_regression_bars(false)), case_name);
-INSTANTIATE_TEST_SUITE_P(DISABLED_Scenes, IssueBarNotYetMet, ::testing::ValuesIn(with_regression_bars(true)), case_name);
+INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticPhoto, ::testing::ValuesIn(cases()), case_name);
 
 }  // namespace
 }  // namespace autoseal::vision

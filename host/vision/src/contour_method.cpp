@@ -143,12 +143,15 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   // Outward normal: the contour runs counter-clockwise on screen when its signed area is positive.
   const double orientation = signed_area(contour) > 0 ? 1.0 : -1.0;
 
-  // Profiles are sampled every half full-resolution pixel (at most a quarter working pixel) across
-  // +/- search, averaged over a tangential band one working pixel wide.
-  const double h = std::min(0.5, s / 4.0);
+  // Profiles along the normal, on the unsmoothed full-resolution photo: bilinear samples every
+  // h px across +/- (search + level window), averaged over a short tangential band (3 samples).
+  const double unit = std::max(1.0, s / 2.0);  // full px; the level windows scale with the working px
+  const double level_near = 2.0 * unit;        // the plateaus are read this far from the step ...
+  const double level_far = 4.0 * unit;         // ... to this far
+  const double h = s <= 2 ? 0.25 : 0.5;
   const double search = search_working_px * s + 1.0;
-  const int half = static_cast<int>(std::ceil(search / h)) + 2;
-  const int band = std::max(1, scale / 2);
+  const int half = static_cast<int>(std::ceil((search + level_far) / h)) + 2;
+  const double band = 0.25 * s;
   const int k = std::max(2, static_cast<int>(std::lround(2.0 * std::sqrt(s))));  // tangent half-span
 
   // Polarity: is the part brighter than its surroundings? Decided once from the whole outline.
@@ -172,10 +175,13 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   }
   const double polarity = polarity_sum >= 0 ? 1.0 : -1.0;  // +1: inside brighter
 
-  std::vector<double> offsets(n, 0.0);
+  std::vector<double> mids(n, 0.0);
   std::vector<char> found(n, 0);
   std::vector<double> profile(static_cast<size_t>(2 * half + 1));
-  std::vector<double> derivative(profile.size());
+  std::vector<double> plateau;
+  const int span = std::max(1, static_cast<int>(std::lround(0.5 / h)));  // derivative over +/- 0.5 px
+  const int near_j = static_cast<int>(std::lround(level_near / h));
+  const int far_j = static_cast<int>(std::lround(level_far / h));
   for (size_t i = 0; i < n; ++i) {
     const cv::Point2d normal = normals[i];
     if (normal.x == 0.0 && normal.y == 0.0) {
@@ -184,62 +190,138 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
     const cv::Point2d tangent(-normal.y, normal.x);
     const cv::Point2d p = to_full(contour[i]);
     for (int j = -half; j <= half; ++j) {
-      double sum = 0.0;
-      for (int b = -band; b <= band; ++b) {
-        const cv::Point2d q = p + normal * (j * h) + tangent * static_cast<double>(b);
-        sum += sample(grey, q.x, q.y);
-      }
-      profile[static_cast<size_t>(j + half)] = sum / (2 * band + 1);
+      const cv::Point2d q = p + normal * (j * h);
+      profile[static_cast<size_t>(j + half)] =
+          (sample(grey, q.x - tangent.x * band, q.y - tangent.y * band) + sample(grey, q.x, q.y) +
+           sample(grey, q.x + tangent.x * band, q.y + tangent.y * band)) / 3.0;
     }
-    // Step strength along the outward normal, signed so the expected edge is positive.
-    const int span = std::max(1, static_cast<int>(std::lround(0.5 / h)));
+    auto at = [&](int j) { return polarity * profile[static_cast<size_t>(j + half)]; };  // part positive
+    // 1. The step: the strongest rise towards the part within +/- search.
+    const int reach = static_cast<int>(std::floor(search / h));
     double best = 0.0;
     int best_j = 0;
-    for (int j = -half + span; j <= half - span; ++j) {
-      const size_t at = static_cast<size_t>(j + half);
-      derivative[at] = polarity * (profile[at - static_cast<size_t>(span)] - profile[at + static_cast<size_t>(span)]);
-      if (std::abs(j * h) <= search && derivative[at] > best) {
-        best = derivative[at];
+    for (int j = -reach; j <= reach; ++j) {
+      const double step = at(j - span) - at(j + span);
+      if (step > best) {
+        best = step;
         best_j = j;
       }
     }
-    if (best <= 4.0 || std::abs(best_j) + span + 1 > half) {
+    if (best <= 4.0) {
       continue;  // no clear step
     }
-    const size_t at = static_cast<size_t>(best_j + half);
-    const double left = derivative[at - 1];
-    const double right = derivative[at + 1];
-    const double curvature = left - 2 * best + right;
-    double sub = 0.0;
-    if (curvature < 0.0) {
-      sub = std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5);
-    }
-    offsets[i] = (best_j + sub) * h;
-    found[i] = 1;
-  }
-  // A median over five neighbours drops single outliers (a speck of dust at the edge) without
-  // rounding corners.
-  std::vector<double> filtered(n);
-  for (size_t i = 0; i < n; ++i) {
-    double window[5];
-    int count = 0;
-    for (int d = -2; d <= 2; ++d) {
-      const size_t at = (i + n + static_cast<size_t>(d + 2) - 2) % n;
-      if (found[at]) window[count++] = offsets[at];
-    }
-    if (count == 0) {
-      filtered[i] = 0.0;
+    // 2. The local part and background levels: medians of the plateaus either side of the step
+    //    (a lighting gradient or dim light changes both, the midway level follows them).
+    auto median_of = [&](int from, int to) {
+      plateau.clear();
+      for (int j = from; j <= to; ++j) plateau.push_back(at(j));
+      std::nth_element(plateau.begin(), plateau.begin() + static_cast<std::ptrdiff_t>(plateau.size() / 2), plateau.end());
+      return plateau[plateau.size() / 2];
+    };
+    const double part_level = median_of(best_j - far_j, best_j - near_j);
+    const double background_level = median_of(best_j + near_j, best_j + far_j);
+    if (part_level - background_level <= 4.0) {
       continue;
     }
-    for (int a = 1; a < count; ++a) {  // insertion sort of at most five values
-      for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
-    }
-    filtered[i] = count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+    mids[i] = polarity * 0.5 * (part_level + background_level);  // grey levels again
+    found[i] = 1;
   }
+  // Points without a clear step take the level of the nearest one that has one.
+  size_t first_found = n;
+  for (size_t i = 0; i < n && first_found == n; ++i) {
+    if (found[i]) first_found = i;
+  }
+  if (first_found == n) {
+    for (size_t i = 0; i < n; ++i) refined[i] = to_full(contour[i]);
+    return refined;
+  }
+  for (size_t d = 1; d <= n; ++d) {
+    const size_t i = (first_found + d) % n;
+    if (!found[i]) mids[i] = mids[(i + n - 1) % n];
+  }
+
+  // The iso-contour of the midway level, found on the full-resolution pixels in a band around the
+  // coarse outline: inside the band a pixel is "part" when it is brighter (for the part's polarity)
+  // than the local midway level, outside the band the coarse region decides. The outer boundary of
+  // that binary image (findContours) is the pixel chain along the iso-contour; each chain pixel is
+  // moved to the linear-interpolated crossing of the level towards its outside 4-neighbours.
+  std::vector<cv::Point> full_contour(n);
+  cv::Rect box;
   for (size_t i = 0; i < n; ++i) {
-    refined[i] = to_full(contour[i]) + normals[i] * filtered[i];
+    const cv::Point2d p = to_full(contour[i]);
+    full_contour[i] = cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
   }
-  return refined;
+  const int band_px = static_cast<int>(std::ceil(search)) + 1;
+  box = cv::boundingRect(full_contour);
+  box.x -= band_px + 2;
+  box.y -= band_px + 2;
+  box.width += 2 * band_px + 4;
+  box.height += 2 * band_px + 4;
+  box &= cv::Rect(0, 0, grey.cols, grey.rows);
+  for (cv::Point& p : full_contour) p -= box.tl();
+  cv::Mat part_mask = cv::Mat::zeros(box.size(), CV_8UC1);
+  cv::fillPoly(part_mask, std::vector<std::vector<cv::Point>>{full_contour}, cv::Scalar(1), cv::LINE_8);
+  cv::Mat band_mask = cv::Mat::zeros(box.size(), CV_8UC1);
+  cv::Mat level(box.size(), CV_32F, cv::Scalar(0));
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point a = full_contour[i];
+    const cv::Point b = full_contour[(i + 1) % n];
+    cv::line(level, a, b, cv::Scalar(mids[i]), 2 * band_px + 1, cv::LINE_8);
+    cv::line(band_mask, a, b, cv::Scalar(1), 2 * band_px + 1, cv::LINE_8);
+  }
+  const cv::Mat roi = grey(box);
+  // Brightness polarity of the part (the normals above may point either way; the level does not care).
+  cv::Mat band_inside;
+  cv::Mat band_outside;
+  cv::bitwise_and(band_mask, part_mask, band_inside);
+  cv::bitwise_and(band_mask, 1 - part_mask, band_outside);
+  const double bright = cv::mean(roi, band_inside)[0] >= cv::mean(roi, band_outside)[0] ? 1.0 : -1.0;
+  cv::Mat binary(box.size(), CV_8UC1);
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* g = roi.ptr<uchar>(y);
+    const uchar* in_band = band_mask.ptr<uchar>(y);
+    const uchar* inside = part_mask.ptr<uchar>(y);
+    const float* mid = level.ptr<float>(y);
+    uchar* out = binary.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      out[x] = in_band[x] ? static_cast<uchar>(bright * (g[x] - static_cast<double>(mid[x])) > 0.0) : inside[x];
+    }
+  }
+  std::vector<std::vector<cv::Point>> chains;
+  cv::findContours(binary, chains, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (chains.empty()) {
+    for (size_t i = 0; i < n; ++i) refined[i] = to_full(contour[i]);
+    return refined;
+  }
+  const std::vector<cv::Point>& chain = *std::max_element(chains.begin(), chains.end(), [](const auto& l, const auto& r) {
+    return cv::contourArea(l) < cv::contourArea(r);
+  });
+  auto value = [&](cv::Point q, double mid) { return bright * (roi.at<uchar>(q) - mid); };
+  const cv::Point steps[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  std::vector<cv::Point2d> iso;
+  iso.reserve(chain.size());
+  for (const cv::Point& p : chain) {
+    const double mid = level.at<float>(p);
+    const double vp = value(p, mid);
+    cv::Point2d sum(0, 0);
+    int count = 0;
+    for (const cv::Point& d : steps) {
+      const cv::Point q = p + d;
+      if (q.x < 0 || q.y < 0 || q.x >= box.width || q.y >= box.height || binary.at<uchar>(q)) continue;
+      const double vq = value(q, mid);
+      const double t = vp - vq > 1e-9 ? std::clamp(vp / (vp - vq), 0.0, 1.0) : 0.5;
+      sum += cv::Point2d(p) + cv::Point2d(d) * t;
+      ++count;
+    }
+    iso.push_back(count > 0 ? sum / count : cv::Point2d(p));
+  }
+  // One point per working pixel along the outline (the chain has one per full-resolution pixel).
+  std::vector<cv::Point2d> out;
+  out.reserve(iso.size() / static_cast<size_t>(scale) + 1);
+  for (size_t i = 0; i < iso.size(); i += static_cast<size_t>(scale)) {
+    out.push_back(iso[i] + cv::Point2d(box.tl()));
+  }
+  return out;
 }
 
 void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {

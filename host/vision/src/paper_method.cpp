@@ -40,6 +40,13 @@ ProjectionBox localise_by_projection(const cv::Mat& edges, double xi_fraction) {
         break;
       }
     }
+    // The rapid change marks the part; its outermost rows and columns (the tip of a bolt ear, a
+    // rounded corner) hold only a few edge pixels, below xi. The boundary is where the projection,
+    // contiguous from the part, falls to zero: an isolated stray pixel is still left out.
+    if (last >= first) {
+      while (first > 0 && values[first - 1] > 0) --first;
+      while (last + 1 < n && values[last + 1] > 0) ++last;
+    }
   };
   ProjectionBox box;
   bounds(ipf_v.ptr<int>(0), ipf_v.cols, box.x1, box.x2);

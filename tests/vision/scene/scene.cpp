@@ -180,11 +180,46 @@ class Canvas {
   int ss_;
 };
 
+// Exact-coverage fill of a polygon into a CV_32F mask (1 inside, fractional at the edge). cv::fillPoly
+// is not an area-coverage rasteriser: without anti-aliasing it takes pixels from round(x0) to round(x1)
+// (the polygon grown by half a pixel), and LINE_AA grows it by about 0.7 px. So the polygon is filled
+// `kOversample` times finer, strip by strip (bounded memory), and area-averaged down: the residual
+// growth is 0.5 / kOversample fine px (0.02 mm at 320x240, 0.006 mm at 4000x3000).
 void fill_polygon(cv::Mat& mask, const Canvas& canvas, const std::vector<cv::Point2d>& outline_mm) {
+  CV_Assert(mask.type() == CV_32F);
+  const int over = mask.cols <= 1600 ? 16 : 8;
   std::vector<cv::Point> polygon;
   polygon.reserve(outline_mm.size());
-  for (const cv::Point2d& p : outline_mm) polygon.push_back(canvas.fixed(p));
-  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{polygon}, cv::Scalar(1.0), cv::LINE_AA, 8);
+  double top = std::numeric_limits<double>::infinity();
+  double bottom = -top;
+  for (const cv::Point2d& p : outline_mm) {
+    const cv::Point2d f = canvas.to_fine(p);
+    top = std::min(top, f.y);
+    bottom = std::max(bottom, f.y);
+    // Fine pixel (i, j) covers [i - 0.5, i + 0.5); oversampled pixel centres sit at the centres of
+    // its sub-cells: u = (x + 0.5) * over - 0.5.
+    polygon.emplace_back(static_cast<int>(std::lround(((f.x + 0.5) * over - 0.5) * 256.0)),
+                         static_cast<int>(std::lround(((f.y + 0.5) * over - 0.5) * 256.0)));
+  }
+  const int first_row = std::max(0, static_cast<int>(std::floor(top)) - 1);
+  const int last_row = std::min(mask.rows - 1, static_cast<int>(std::ceil(bottom)) + 1);
+  constexpr int kStripRows = 16;
+  cv::Mat strip(kStripRows * over, mask.cols * over, CV_8UC1);
+  cv::Mat strip_f;
+  cv::Mat covered;
+  std::vector<cv::Point> shifted;
+  for (int row = first_row; row <= last_row; row += kStripRows) {
+    const int rows = std::min(kStripRows, last_row - row + 1);
+    cv::Mat part = strip.rowRange(0, rows * over);
+    part.setTo(0);
+    shifted = polygon;
+    for (cv::Point& p : shifted) p.y -= row * over * 256;
+    cv::fillPoly(part, std::vector<std::vector<cv::Point>>{shifted}, cv::Scalar(1), cv::LINE_8, 8);
+    part.convertTo(strip_f, CV_32F);
+    cv::resize(strip_f, covered, cv::Size(mask.cols, rows), 0, 0, cv::INTER_AREA);
+    cv::Mat target = mask.rowRange(row, row + rows);
+    target = cv::max(target, covered);
+  }
 }
 
 cv::Mat low_frequency_noise(cv::Size size, double cell_px, cv::RNG& rng) {

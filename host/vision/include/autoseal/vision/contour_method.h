@@ -37,11 +37,16 @@ struct PartOutline {
 // closed yet, returns closed = false so the caller may close wider gaps and try again.
 PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules = {});
 
-// Moves each contour point (working-image pixels; the working image is the photo shrunk by the integer
-// `scale` with INTER_AREA) along its normal to the strongest grey-level step of the expected polarity
-// within +/- search_working_px, measured on the full-resolution `grey` photo, with sub-pixel
-// (parabolic) interpolation. Returns points in full-resolution pixel coordinates. Points whose profile
-// has no clear step keep their position.
+// Sub-pixel outline on the full-resolution photo, from the coarse contour (working-image pixels; the
+// working image is the photo shrunk by the integer `scale` with INTER_AREA). Along each contour normal,
+// within +/- search_working_px, the strongest grey-level step of the part's polarity is found on the
+// unsmoothed photo, and the local part and background levels are read (medians) on either side of it.
+// The outline is the iso-contour of the midway level: in a band around the coarse contour a pixel is
+// part when it is beyond its local midway level, the outer boundary of that binary image is traced
+// (findContours) and each boundary pixel is moved to the linear-interpolated level crossing towards its
+// outside 4-neighbours. A mid-level iso-contour of an area-sampled edge is unbiased on straight edges
+// and arcs and is not shifted by lighting gradients or dim light; only sharp corners are cut, by about
+// 0.8 sigma of the optical blur. Returns one point per working pixel, full-resolution coordinates.
 std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<cv::Point>& contour, int scale,
                                         double search_working_px = 1.75);
 

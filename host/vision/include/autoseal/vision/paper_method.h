@@ -23,8 +23,10 @@ struct ProjectionBox {
 };
 
 // IPF_v(x) = sum over y of E(x, y), IPF_h(y) = sum over x of E(x, y) (E = 1 on edge pixels). The box
-// spans the first to the last index where a projection reaches xi = max(2, xi_fraction * its peak):
-// the "rapid change" of the paper, with the small constant made relative to the part's size.
+// spans the first to the last index where a projection reaches xi = max(2, xi_fraction * its peak)
+// (the "rapid change" of the paper, with the small constant made relative to the part's size), widened
+// outwards while the projection stays non-zero: the few edge pixels of an ear tip or a rounded corner
+// belong to the part, an isolated stray pixel (a zero row or column away) does not.
 ProjectionBox localise_by_projection(const cv::Mat& edges, double xi_fraction = 0.05);
 
 // The paper's section II.D scan inside `box`, split at its centre (cx, cy): per column, the topmost
