@@ -148,7 +148,7 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   const double unit = std::max(1.0, s / 2.0);  // full px; the level windows scale with the working px
   const double level_near = 2.0 * unit;        // the plateaus are read this far from the step ...
   const double level_far = 4.0 * unit;         // ... to this far
-  const double h = s <= 2 ? 0.25 : 0.5;
+  const double h = 0.5;
   const double search = search_working_px * s + 1.0;
   const int half = static_cast<int>(std::ceil((search + level_far) / h)) + 2;
   const double band = 0.25 * s;
@@ -245,46 +245,72 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   // than the local midway level, outside the band the coarse region decides. The outer boundary of
   // that binary image (findContours) is the pixel chain along the iso-contour; each chain pixel is
   // moved to the linear-interpolated crossing of the level towards its outside 4-neighbours.
-  std::vector<cv::Point> full_contour(n);
-  cv::Rect box;
-  for (size_t i = 0; i < n; ++i) {
-    const cv::Point2d p = to_full(contour[i]);
-    full_contour[i] = cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
-  }
-  const int band_px = static_cast<int>(std::ceil(search)) + 1;
-  box = cv::boundingRect(full_contour);
-  box.x -= band_px + 2;
-  box.y -= band_px + 2;
-  box.width += 2 * band_px + 4;
-  box.height += 2 * band_px + 4;
-  box &= cv::Rect(0, 0, grey.cols, grey.rows);
-  for (cv::Point& p : full_contour) p -= box.tl();
-  cv::Mat part_mask = cv::Mat::zeros(box.size(), CV_8UC1);
-  cv::fillPoly(part_mask, std::vector<std::vector<cv::Point>>{full_contour}, cv::Scalar(1), cv::LINE_8);
+  // The band and its levels live on the working grid (working pixel (u, v) covers full pixels
+  // [u s, u s + s) x [v s, v s + s)); only the band's full pixels are thresholded.
+  const int band_working = static_cast<int>(std::ceil(search_working_px + 1.0 / s)) + 1;
+  cv::Rect box = cv::boundingRect(contour);  // working px
+  box.x -= band_working + 1;
+  box.y -= band_working + 1;
+  box.width += 2 * band_working + 2;
+  box.height += 2 * band_working + 2;
+  box &= cv::Rect(0, 0, grey.cols / scale, grey.rows / scale);
+  std::vector<cv::Point> local(n);
+  for (size_t i = 0; i < n; ++i) local[i] = contour[i] - box.tl();
   cv::Mat band_mask = cv::Mat::zeros(box.size(), CV_8UC1);
   cv::Mat level(box.size(), CV_32F, cv::Scalar(0));
   for (size_t i = 0; i < n; ++i) {
-    const cv::Point a = full_contour[i];
-    const cv::Point b = full_contour[(i + 1) % n];
-    cv::line(level, a, b, cv::Scalar(mids[i]), 2 * band_px + 1, cv::LINE_8);
-    cv::line(band_mask, a, b, cv::Scalar(1), 2 * band_px + 1, cv::LINE_8);
+    const cv::Point a = local[i];
+    const cv::Point b = local[(i + 1) % n];
+    cv::line(level, a, b, cv::Scalar(mids[i]), 2 * band_working + 1, cv::LINE_8);
+    cv::line(band_mask, a, b, cv::Scalar(1), 2 * band_working + 1, cv::LINE_8);
   }
-  const cv::Mat roi = grey(box);
-  // Brightness polarity of the part (the normals above may point either way; the level does not care).
-  cv::Mat band_inside;
-  cv::Mat band_outside;
-  cv::bitwise_and(band_mask, part_mask, band_inside);
-  cv::bitwise_and(band_mask, 1 - part_mask, band_outside);
-  const double bright = cv::mean(roi, band_inside)[0] >= cv::mean(roi, band_outside)[0] ? 1.0 : -1.0;
-  cv::Mat binary(box.size(), CV_8UC1);
-  for (int y = 0; y < box.height; ++y) {
-    const uchar* g = roi.ptr<uchar>(y);
-    const uchar* in_band = band_mask.ptr<uchar>(y);
-    const uchar* inside = part_mask.ptr<uchar>(y);
-    const float* mid = level.ptr<float>(y);
-    uchar* out = binary.ptr<uchar>(y);
-    for (int x = 0; x < box.width; ++x) {
-      out[x] = in_band[x] ? static_cast<uchar>(bright * (g[x] - static_cast<double>(mid[x])) > 0.0) : inside[x];
+  const cv::Rect full_box(box.x * scale, box.y * scale, box.width * scale, box.height * scale);
+  const cv::Mat roi = grey(full_box);
+  // Outside the band the coarse region decides (filled at full resolution) ...
+  std::vector<cv::Point> full_contour(n);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2d p = to_full(contour[i]) - cv::Point2d(full_box.tl());
+    full_contour[i] = cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  }
+  cv::Mat binary = cv::Mat::zeros(full_box.size(), CV_8UC1);
+  cv::fillPoly(binary, std::vector<std::vector<cv::Point>>{full_contour}, cv::Scalar(1), cv::LINE_8);
+  // ... the part's brightness polarity from the band's inner and outer halves (the normals above may
+  // point either way; the level does not care) ...
+  double inner_sum = 0.0;
+  double outer_sum = 0.0;
+  long inner_count = 0;
+  long outer_count = 0;
+  for (int v = 0; v < box.height; ++v) {
+    const uchar* in_band = band_mask.ptr<uchar>(v);
+    for (int u = 0; u < box.width; ++u) {
+      if (!in_band[u]) continue;
+      const int x = u * scale + scale / 2;
+      const int y = v * scale + scale / 2;
+      if (binary.at<uchar>(y, x)) {
+        inner_sum += roi.at<uchar>(y, x);
+        ++inner_count;
+      } else {
+        outer_sum += roi.at<uchar>(y, x);
+        ++outer_count;
+      }
+    }
+  }
+  const double bright = inner_count == 0 || outer_count == 0 ||
+                                inner_sum / static_cast<double>(inner_count) >= outer_sum / static_cast<double>(outer_count)
+                            ? 1.0
+                            : -1.0;
+  // ... and inside the band a pixel is part when it is beyond its local midway level.
+  for (int v = 0; v < box.height; ++v) {
+    const uchar* in_band = band_mask.ptr<uchar>(v);
+    const float* mid_row = level.ptr<float>(v);
+    for (int u = 0; u < box.width; ++u) {
+      if (!in_band[u]) continue;
+      const double mid = static_cast<double>(mid_row[u]);
+      for (int y = v * scale; y < v * scale + scale; ++y) {
+        const uchar* g = roi.ptr<uchar>(y);
+        uchar* out = binary.ptr<uchar>(y);
+        for (int x = u * scale; x < u * scale + scale; ++x) out[x] = static_cast<uchar>(bright * (g[x] - mid) > 0.0);
+      }
     }
   }
   std::vector<std::vector<cv::Point>> chains;
@@ -301,13 +327,13 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   std::vector<cv::Point2d> iso;
   iso.reserve(chain.size());
   for (const cv::Point& p : chain) {
-    const double mid = level.at<float>(p);
+    const double mid = static_cast<double>(level.at<float>(p.y / scale, p.x / scale));
     const double vp = value(p, mid);
     cv::Point2d sum(0, 0);
     int count = 0;
     for (const cv::Point& d : steps) {
       const cv::Point q = p + d;
-      if (q.x < 0 || q.y < 0 || q.x >= box.width || q.y >= box.height || binary.at<uchar>(q)) continue;
+      if (q.x < 0 || q.y < 0 || q.x >= full_box.width || q.y >= full_box.height || binary.at<uchar>(q)) continue;
       const double vq = value(q, mid);
       const double t = vp - vq > 1e-9 ? std::clamp(vp / (vp - vq), 0.0, 1.0) : 0.5;
       sum += cv::Point2d(p) + cv::Point2d(d) * t;
@@ -319,7 +345,7 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   std::vector<cv::Point2d> out;
   out.reserve(iso.size() / static_cast<size_t>(scale) + 1);
   for (size_t i = 0; i < iso.size(); i += static_cast<size_t>(scale)) {
-    out.push_back(iso[i] + cv::Point2d(box.tl()));
+    out.push_back(iso[i] + cv::Point2d(full_box.tl()));
   }
   return out;
 }
