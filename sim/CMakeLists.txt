@@ -1,9 +1,11 @@
 # sim/: the controller on the host. autoseal_plant (plant/) is the physical model on its own;
-# autoseal_sim puts the firmware core on a simulated board; sealsim serves it on a pseudo-tty.
+# autoseal_sim puts the firmware core on a simulated board; avr/ (autoseal_avr_machine) runs the
+# real sealfw.elf in simavr on the same plant; sealsim serves either on a pseudo-tty.
 add_subdirectory(plant)
 
 add_library(autoseal_sim STATIC
   src/job_client.cpp
+  src/machine.cpp
   src/reference_paths.cpp
   src/sim_config.cpp
   src/sim_machine.cpp
@@ -20,8 +22,23 @@ target_include_directories(autoseal_sim_tools SYSTEM PRIVATE ${OpenCV_INCLUDE_DI
 target_link_libraries(autoseal_sim_tools PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 autoseal_warnings(autoseal_sim_tools)
 
+# Hardware in the loop needs libsimavr and libelf (Debian: libsimavr-dev, libelf-dev); without
+# them sealsim still builds and --firmware says what is missing.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
+pkg_check_modules(LIBELF IMPORTED_TARGET libelf)
+if(SIMAVR_FOUND AND LIBELF_FOUND)
+  add_subdirectory(avr)
+else()
+  message(STATUS "simavr or libelf not found: no sealsim --firmware, no hardware-in-the-loop tests")
+endif()
+
 add_executable(sealsim src/sealsim_main.cpp)
 target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools CLI11::CLI11)
+if(TARGET autoseal_avr_machine)
+  target_link_libraries(sealsim PRIVATE autoseal_avr_machine)
+  target_compile_definitions(sealsim PRIVATE AUTOSEAL_HAVE_SIMAVR=1)
+endif()
 autoseal_warnings(sealsim)
 # GCC 12 reports a false null dereference inside CLI11's string splitting (inlined std::vector
 # relocation); only this translation unit includes CLI11.

@@ -1,5 +1,7 @@
 #include "autoseal/sim/fault_injector.h"
 
+#include <algorithm>
+
 namespace autoseal::sim {
 
 void FaultInjector::process(const uint8_t* in, size_t size, std::vector<uint8_t>& out) {
@@ -22,8 +24,8 @@ void FaultInjector::process(const uint8_t* in, size_t size, std::vector<uint8_t>
   }
 }
 
-void FaultInjector::tick_ms(std::vector<uint8_t>& out) {
-  if (!chance(rates_.garbage_per_s / 1000.0)) return;
+void FaultInjector::tick(double seconds, std::vector<uint8_t>& out) {
+  if (seconds <= 0 || !chance(std::min(1.0, rates_.garbage_per_s * seconds))) return;
   ++counts_.bursts;
   std::uniform_int_distribution<int> byte(0, 255);
   for (uint32_t i = 0; i < rates_.garbage_bytes; ++i) out.push_back(static_cast<uint8_t>(byte(random_)));

@@ -73,7 +73,8 @@ std::vector<std::string> controller_param_names() {
           "corrupt_nak_interval_ms", "following_error_limit_counts", "stall_pwm", "stall_ms"};
 }
 
-void parse_sim_config(std::string_view text, std::string_view origin, SimConfig& config) {
+void parse_sim_config(std::string_view text, std::string_view origin, SimConfig& config,
+                      std::vector<std::string>* controller_keys) {
   int line_number = 0;
   while (!text.empty()) {
     const size_t eol = text.find('\n');
@@ -105,15 +106,20 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
                         ? set_controller_param(config.controller, key.substr(kController.size()), value)
                         : set_plant_param(config.plant, key, value);
     if (!ok) fail("unknown key or value out of range: `" + std::string(key) + "`");
+    if (controller_keys != nullptr && key.starts_with(kController)) {
+      controller_keys->push_back(std::string(origin) + ":" + std::to_string(line_number) + ": " +
+                                 std::string(key));
+    }
   }
 }
 
-void load_sim_config(const std::string& path, SimConfig& config) {
+void load_sim_config(const std::string& path, SimConfig& config,
+                     std::vector<std::string>* controller_keys) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read config file " + path);
   std::ostringstream text;
   text << in.rdbuf();
-  parse_sim_config(text.str(), path, config);
+  parse_sim_config(text.str(), path, config, controller_keys);
 }
 
 }  // namespace autoseal::sim

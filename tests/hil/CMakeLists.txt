@@ -1,5 +1,9 @@
 # tests/hil: the real firmware image (built here with the same toolchain file and flags as the
-# `firmware` preset) running in simavr against the plant model.
+# `firmware` preset) running in simavr against the plant model. Needs sim/avr (simavr + libelf).
+if(NOT TARGET autoseal_avr_machine)
+  message(STATUS "tests/hil skipped: no autoseal_avr_machine (simavr or libelf missing)")
+  return()
+endif()
 include(ExternalProject)
 find_program(AVR_GXX avr-g++ REQUIRED)
 set(SEALFW_IMAGE_DIR ${CMAKE_BINARY_DIR}/firmware-image)
@@ -13,13 +17,31 @@ ExternalProject_Add(sealfw_image
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${SEALFW_ELF})
 
-if(NOT TARGET autoseal_avr_machine)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/avr ${CMAKE_BINARY_DIR}/sim/avr)
-endif()
 
-add_executable(hil_tests avr_machine_test.cpp)
-target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_common GTest::gtest_main)
+add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp)
+target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_sim autoseal_common GTest::gtest_main)
 target_compile_definitions(hil_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_tests sealfw_image)
 autoseal_warnings(hil_tests)
-gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
+
+# The sealsend program against `sealsim --firmware sealfw.elf` over a real pty.
+if(TARGET sealsend AND TARGET sealsim)
+  find_package(nlohmann_json REQUIRED)
+  add_executable(hil_sealsend_tests sealsend_hil_test.cpp)
+  # process.h: the sender tests' child-process helper (kill and reap on every path), reused.
+  target_include_directories(hil_sealsend_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
+  target_link_libraries(hil_sealsend_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(hil_sealsend_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
+    SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+  add_dependencies(hil_sealsend_tests sealsend sealsim sealfw_image)
+  autoseal_warnings(hil_sealsend_tests)
+  gtest_discover_tests(hil_sealsend_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
+endif()
+
+# The firmware's figures for CI (scripts/test runs it); a bench, not a test.
+add_executable(hil_figures hil_figures.cpp)
+target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_sim)
+target_compile_definitions(hil_figures PRIVATE SEALFW_ELF="${SEALFW_ELF}")
+add_dependencies(hil_figures sealfw_image)
+autoseal_warnings(hil_figures)

@@ -42,6 +42,8 @@ constexpr uint16_t kOcr4b = 0xAA;
 constexpr uint8_t kCom4a1 = 1u << 7;
 constexpr uint8_t kCom4b1 = 1u << 5;
 constexpr uint16_t kRamStart = 0x200;
+constexpr uint16_t kSpl = 0x5D;            // SPL, SPH follows
+constexpr uint16_t kReturnRegister = 24;   // r24: a bool result (avr-gcc ABI)
 
 // Vector numbers of the encoder interrupts on the ATmega2560 (INTn is vector n + 1).
 constexpr uint32_t kEncoderVectorNumbers[4] = {3, 4, 5, 6};  // INT2, INT3, INT4, INT5
@@ -87,7 +89,37 @@ struct AvrMachine::Irqs {
   avr_irq_t* uart_in = nullptr;
   avr_irq_t* estop = nullptr;
   avr_irq_t* encoder[2][2] = {};  // [axis][A, B]
+  pins::Pin encoder_pin[2][2] = {};
+  // The levels the harness drives on input pins, per port. simavr re-derives an input pin from
+  // its pull-up on every write to the PORT register (the firmware writes PORTA for the motor
+  // directions, where the e-stop input lives) unless the pin is marked as externally driven.
+  uint8_t external_mask[16] = {};
+  uint8_t external_value[16] = {};
 };
+
+namespace {
+
+// Drives an input pin from outside, as a switch or an encoder does: the level sticks whatever
+// the firmware writes to the port.
+void drive_input(avr_t* avr, AvrMachine::Irqs& irqs, avr_irq_t* irq, const pins::Pin& pin,
+                 uint32_t level) {
+  const int port = pin.port - 'A';
+  const uint8_t bit = static_cast<uint8_t>(1u << pin.bit);
+  const uint8_t value = level ? static_cast<uint8_t>(irqs.external_value[port] | bit)
+                              : static_cast<uint8_t>(irqs.external_value[port] & ~bit);
+  if ((irqs.external_mask[port] & bit) == 0 || value != irqs.external_value[port]) {
+    irqs.external_mask[port] = static_cast<uint8_t>(irqs.external_mask[port] | bit);
+    irqs.external_value[port] = value;
+    avr_ioport_external_t external{};
+    external.name = static_cast<unsigned long>(pin.port) & 0x7F;
+    external.mask = irqs.external_mask[port];
+    external.value = irqs.external_value[port];
+    avr_ioctl(avr, static_cast<uint32_t>(AVR_IOCTL_IOPORT_SET_EXTERNAL(pin.port)), &external);
+  }
+  avr_raise_irq(irq, level);
+}
+
+}  // namespace
 
 AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud)
     : irqs_(std::make_unique<Irqs>()),
@@ -103,6 +135,10 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
   probe_address_ = static_cast<uint16_t>(probe & 0xFFFF);  // data space is 0x800000 + address
   stop_program_address_ = elf_symbol(elf_path, "__stop_program", &found);
   if (!found) throw std::runtime_error(elf_path + ": no __stop_program symbol");
+  control_pass_address_ = elf_symbol(elf_path, pins::kControlPassSymbol, &found);
+  if (!found) throw std::runtime_error(elf_path + ": no " + pins::kControlPassSymbol + " symbol");
+  heap_start_ = static_cast<uint16_t>(elf_symbol(elf_path, "__heap_start", &found) & 0xFFFF);
+  if (!found) heap_start_ = 0;
 
   elf_firmware_t firmware;
   std::memset(&firmware, 0, sizeof firmware);
@@ -150,12 +186,16 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
   irqs_->encoder[0][1] = pin_irq(pins::kEncoderXB);
   irqs_->encoder[1][0] = pin_irq(pins::kEncoderYA);
   irqs_->encoder[1][1] = pin_irq(pins::kEncoderYB);
+  irqs_->encoder_pin[0][0] = pins::kEncoderXA;
+  irqs_->encoder_pin[0][1] = pins::kEncoderXB;
+  irqs_->encoder_pin[1][0] = pins::kEncoderYA;
+  irqs_->encoder_pin[1][1] = pins::kEncoderYB;
   set_estop(false);
   for (int axis = 0; axis < 2; ++axis) {
     emitted_count_[axis] = plant_.encoder_count(static_cast<Axis>(axis));
     const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];
-    avr_raise_irq(irqs_->encoder[axis][0], (state >> 1) & 1u);
-    avr_raise_irq(irqs_->encoder[axis][1], state & 1u);
+    drive_input(avr_, *irqs_, irqs_->encoder[axis][0], irqs_->encoder_pin[axis][0], (state >> 1) & 1u);
+    drive_input(avr_, *irqs_, irqs_->encoder[axis][1], irqs_->encoder_pin[axis][1], state & 1u);
   }
   boots_ = 1;
 }
@@ -169,7 +209,9 @@ uint64_t AvrMachine::cycles() const { return avr_->cycle; }
 uint8_t AvrMachine::data(uint16_t address) const { return avr_->data[address]; }
 
 void AvrMachine::on_uart_out(avr_irq_t*, uint32_t value, void* self) {
-  static_cast<AvrMachine*>(self)->to_host_.push_back(static_cast<uint8_t>(value));
+  auto* m = static_cast<AvrMachine*>(self);
+  m->to_host_.push_back(static_cast<uint8_t>(value));
+  m->last_uart_out_cycle_ = m->avr_->cycle;
 }
 void AvrMachine::on_uart_xon(avr_irq_t*, uint32_t, void* self) {
   static_cast<AvrMachine*>(self)->uart_xoff_ = false;
@@ -178,8 +220,51 @@ void AvrMachine::on_uart_xoff(avr_irq_t*, uint32_t, void* self) {
   static_cast<AvrMachine*>(self)->uart_xoff_ = true;
 }
 
+namespace {
+constexpr uint8_t kStackPaint = 0xC5;
+}
+
+void AvrMachine::paint_stack() {
+  if (heap_start_ < kRamStart || heap_start_ > avr_->ramend) return;
+  for (uint32_t a = heap_start_; a <= avr_->ramend; ++a) avr_->data[a] = kStackPaint;
+  stack_painted_ = true;
+}
+
+RamUse AvrMachine::ram_use() const {
+  RamUse use;
+  if (heap_start_ >= kRamStart) use.static_bytes = heap_start_ - kRamStart;
+  if (!stack_painted_) return use;
+  uint32_t a = heap_start_;
+  while (a <= avr_->ramend && avr_->data[a] == kStackPaint) ++a;
+  use.free_bytes = a - heap_start_;
+  use.stack_max_bytes = avr_->ramend + 1u - a;
+  return use;
+}
+
+void AvrMachine::after_reset() {
+  // RAM survives a reset, the probe's magic too until the C runtime clears .bss a few thousand
+  // cycles later: clear it now (as the runtime will) so old records are never read as new ones.
+  avr_->data[probe_address_ + pins::kProbeMagic] = 0;
+  avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
+  // The reset returned the ports to their power-on state: drive the switch and encoder pins
+  // again at the levels they really have.
+  std::memset(irqs_->external_mask, 0, sizeof irqs_->external_mask);
+  const auto redrive = [this](avr_irq_t* irq, const pins::Pin& pin, uint32_t level) {
+    avr_raise_irq(irq, level ? 0 : 1);
+    drive_input(avr_, *irqs_, irq, pin, level);
+  };
+  redrive(irqs_->estop, pins::kEmergencyStop, estop_asserted_ ? 0 : 1);
+  for (int axis = 0; axis < 2; ++axis) {
+    const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];
+    redrive(irqs_->encoder[axis][0], irqs_->encoder_pin[axis][0], (state >> 1) & 1u);
+    redrive(irqs_->encoder[axis][1], irqs_->encoder_pin[axis][1], state & 1u);
+  }
+}
+
 void AvrMachine::reset(ResetCause) {
+  stack_painted_ = false;
   avr_reset(avr_);
+  after_reset();
   ++boots_;
   probe_live_ = false;
   probe_seen_ = 0;
@@ -191,7 +276,10 @@ void AvrMachine::reset(ResetCause) {
 
 void AvrMachine::hang_main_loop() { avr_->pc = stop_program_address_; }
 
-void AvrMachine::set_estop(bool asserted) { avr_raise_irq(irqs_->estop, asserted ? 0 : 1); }
+void AvrMachine::set_estop(bool asserted) {
+  estop_asserted_ = asserted;
+  drive_input(avr_, *irqs_, irqs_->estop, pins::kEmergencyStop, asserted ? 0 : 1);
+}
 
 bool AvrMachine::valve_open() const {
   return (data(kPortA) & (1u << pins::kValve.bit)) != 0;
@@ -222,11 +310,15 @@ void AvrMachine::run_until(uint64_t cycle) {
     }
     if (avr_->pc == 0) {
       // The reset vector: a watchdog (or injected) reset; the firmware starts from scratch.
+      after_reset();
       if (probe_live_) ++boots_;
       probe_live_ = false;
+      in_control_pass_ = false;
+      last_pass_cycle_ = 0;
       probe_seen_ = 0;
       in_encoder_isr_ = false;
     }
+    time_control_pass();
     if (in_encoder_isr_) {
       if (avr_->sreg[kSregI]) {
         const uint64_t spent = avr_->cycle - isr_start_;
@@ -244,6 +336,35 @@ void AvrMachine::run_until(uint64_t cycle) {
         }
       }
     }
+  }
+}
+
+uint16_t AvrMachine::stack_pointer() const {
+  return static_cast<uint16_t>(data(kSpl) | data(kSpl + 1) << 8);
+}
+
+void AvrMachine::time_control_pass() {
+  if (in_control_pass_) {
+    // Back in the caller once the call's 3-byte return address is popped (ISRs only push more).
+    if (stack_pointer() >= pass_stack_ + 3) {
+      in_control_pass_ = false;
+      if (data(kReturnRegister) != 0) {  // a control period ran
+        const uint32_t spent = static_cast<uint32_t>(avr_->cycle - pass_entry_cycle_);
+        cost_.loop_cycles_last = spent;
+        cost_.loop_cycles_max = std::max(cost_.loop_cycles_max, spent);
+      }
+    }
+    return;
+  }
+  if (avr_->pc == control_pass_address_) {
+    if (last_pass_cycle_ != 0) {
+      const uint32_t pass = static_cast<uint32_t>(avr_->cycle - last_pass_cycle_);
+      cost_.pass_cycles_max = std::max(cost_.pass_cycles_max, pass);
+    }
+    last_pass_cycle_ = avr_->cycle;
+    pass_entry_cycle_ = avr_->cycle;
+    pass_stack_ = stack_pointer();
+    in_control_pass_ = true;
   }
 }
 
@@ -280,8 +401,8 @@ void AvrMachine::drive_encoders() {
       emitted_count_[axis] += target > emitted_count_[axis] ? 1 : -1;
       const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];
       // Gray code: exactly one channel changes; raising both is harmless for the unchanged one.
-      avr_raise_irq(irqs_->encoder[axis][0], (state >> 1) & 1u);
-      avr_raise_irq(irqs_->encoder[axis][1], state & 1u);
+      drive_input(avr_, *irqs_, irqs_->encoder[axis][0], irqs_->encoder_pin[axis][0], (state >> 1) & 1u);
+      drive_input(avr_, *irqs_, irqs_->encoder[axis][1], irqs_->encoder_pin[axis][1], state & 1u);
       if (emitted_count_[axis] != target) run_cycles(kEdgeSpacingCycles);
     }
   }
@@ -307,9 +428,6 @@ void AvrMachine::poll_probe() {
     probe_live_ = true;
     probe_seen_ = probe[pins::kProbeWriteCount];
   }
-  cost_.loop_cycles_last = probe[pins::kProbeLoopCyclesLast] | probe[pins::kProbeLoopCyclesLast + 1] << 8;
-  const uint32_t loop_max = probe[pins::kProbeLoopCyclesMax] | probe[pins::kProbeLoopCyclesMax + 1] << 8;
-  cost_.loop_cycles_max = std::max(cost_.loop_cycles_max, loop_max);
   cost_.missed_ticks = probe[pins::kProbeMissedTicks] | probe[pins::kProbeMissedTicks + 1] << 8;
   const uint8_t written = probe[pins::kProbeWriteCount];
   while (probe_seen_ != written) {
@@ -328,15 +446,22 @@ void AvrMachine::poll_probe() {
   }
 }
 
-void AvrMachine::step() {
-  const uint64_t end = avr_->cycle + kCyclesPerMs;
+void AvrMachine::advance_cycles(uint64_t cycles) {
+  const uint64_t end = avr_->cycle + cycles;
   while (avr_->cycle < end) {
     feed_uart();
     run_until(std::min(end, avr_->cycle + kSubstepCycles));
     read_outputs();
-    plant_.advance(static_cast<double>(kSubstepCycles) / kCpuHz);
+    // The plant keeps the CPU's time: the cycles the encoder edges took count too.
+    if (avr_->cycle < plant_cycle_) plant_cycle_ = avr_->cycle;
+    plant_.advance(static_cast<double>(avr_->cycle - plant_cycle_) / kCpuHz);
+    plant_cycle_ = avr_->cycle;
     drive_encoders();
   }
+}
+
+void AvrMachine::step() {
+  advance_cycles(kCyclesPerMs);
   poll_probe();
   ++elapsed_ms_;
 }

@@ -1,6 +1,6 @@
 // Byte-level faults on one direction of sealsim's link, for tests of the protocol's recovery:
 // corrupted bytes (one random bit flipped), dropped bytes, duplicated bytes, and bursts of random
-// garbage. Deterministic for a given seed.
+// garbage. Deterministic for a given seed and clock.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,7 @@ struct FaultRates {
   double corrupt = 0;        // probability per byte
   double drop = 0;           // probability per byte
   double duplicate = 0;      // probability per byte
-  double garbage_per_s = 0;  // bursts per simulated second
+  double garbage_per_s = 0;  // bursts per wall-clock second (independent of --speed)
   uint32_t garbage_bytes = 16;
   bool any() const { return corrupt > 0 || drop > 0 || duplicate > 0 || garbage_per_s > 0; }
 };
@@ -32,8 +32,9 @@ class FaultInjector {
 
   // Passes `in` through the faults, appending to `out`.
   void process(const uint8_t* in, size_t size, std::vector<uint8_t>& out);
-  // Once per simulated millisecond: maybe a garbage burst, appended to `out`.
-  void tick_ms(std::vector<uint8_t>& out);
+  // `seconds` of wall-clock time have passed since the last call: maybe a garbage burst (at most
+  // one per call; callers call far more often than bursts come), appended to `out`.
+  void tick(double seconds, std::vector<uint8_t>& out);
   const FaultCounts& counts() const { return counts_; }
 
  private:

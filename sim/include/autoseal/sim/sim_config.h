@@ -22,9 +22,12 @@ bool set_controller_param(core::ControllerConfig& config, std::string_view name,
 std::vector<std::string> controller_param_names();
 
 // Reads `path` over `config`. Throws std::runtime_error with file:line for anything it cannot
-// use (unknown key, bad number), so a typo never goes unnoticed.
-void load_sim_config(const std::string& path, SimConfig& config);
+// use (unknown key, bad number), so a typo never goes unnoticed. `controller_keys`, if given,
+// receives `file:line: key` for every `controller.` key set (sealsim --firmware refuses them).
+void load_sim_config(const std::string& path, SimConfig& config,
+                     std::vector<std::string>* controller_keys = nullptr);
 // Same for text already in memory; `origin` names it in errors.
-void parse_sim_config(std::string_view text, std::string_view origin, SimConfig& config);
+void parse_sim_config(std::string_view text, std::string_view origin, SimConfig& config,
+                      std::vector<std::string>* controller_keys = nullptr);
 
 }  // namespace autoseal::sim

@@ -21,11 +21,21 @@ namespace autoseal::sim {
 
 // Cycle costs of the firmware, measured in simulated CPU cycles (16 per microsecond).
 struct FirmwareCost {
-  uint32_t loop_cycles_last = 0;  // last main-loop pass that ran a control period (from the probe)
-  uint32_t loop_cycles_max = 0;
+  // Timed by the harness around the image's sealfw_control_pass() (ISRs that hit it included).
+  uint32_t loop_cycles_last = 0;  // the last control period: sensors, controller, actuators
+  uint32_t loop_cycles_max = 0;   // the longest control period
+  uint32_t pass_cycles_max = 0;   // the longest main-loop pass: a control period plus protocol
   uint32_t encoder_isr_cycles_max = 0;  // interrupt entry to RETI, the vector jump included
   uint64_t encoder_isr_count = 0;
   uint32_t missed_ticks = 0;
+};
+
+// RAM use of the image, in bytes: static data (.data, .bss, .noinit) from the ELF's symbols and
+// the deepest stack seen since paint_stack() (the painted pattern's first overwritten byte).
+struct RamUse {
+  uint32_t static_bytes = 0;
+  uint32_t stack_max_bytes = 0;  // 0 when the stack was not painted
+  uint32_t free_bytes = 0;       // never touched between the static data and the deepest stack
 };
 
 class AvrMachine {
@@ -43,6 +53,9 @@ class AvrMachine {
 
   // One millisecond of simulated time (16 000 CPU cycles).
   void step();
+  // A finer step for latency tests: `cycles` CPU cycles with the plant, pins and UART updated at
+  // least every 400 cycles. Codes completed meanwhile are reported at the next step().
+  void advance_cycles(uint64_t cycles);
   void run_ms(uint32_t ms);
 
   void host_write(const uint8_t* data, size_t size);
@@ -68,15 +81,26 @@ class AvrMachine {
   bool valve_open() const;
   bool booted() const;  // the image has run its start-up and set the probe's magic
   uint32_t boots() const { return boots_; }  // MCU starts seen, watchdog resets included
+  // Cycle of the last byte the UART sent (0: none yet).
+  uint64_t last_uart_out_cycle() const { return last_uart_out_cycle_; }
+
+  // Fills the RAM between the static data and the top of RAM with a pattern, for the stack's
+  // high-water mark. Call before the first step(); valid until the next reset.
+  void paint_stack();
+  RamUse ram_use() const;
+
+  struct Irqs;  // simavr's handles of the wired pins (public for the .cpp's helpers only)
 
  private:
-  struct Irqs;
   void run_cycles(uint64_t cycles);
   void run_until(uint64_t cycle);
   void read_outputs();
+  void after_reset();
   void drive_encoders();
   void feed_uart();
   void poll_probe();
+  void time_control_pass();
+  uint16_t stack_pointer() const;
   uint8_t data(uint16_t address) const;
   uint32_t probe_u32(size_t offset) const;
   static void on_uart_out(::avr_irq_t* irq, uint32_t value, void* self);
@@ -89,7 +113,17 @@ class AvrMachine {
   uint32_t baud_;
   uint64_t cycles_per_byte_;
   uint16_t probe_address_ = 0;
+  uint16_t heap_start_ = 0;  // first byte after the static data (the linker's __heap_start)
+  bool stack_painted_ = false;
+  uint64_t last_uart_out_cycle_ = 0;
+  uint64_t plant_cycle_ = 0;  // CPU cycle up to which the plant has been advanced
+  bool estop_asserted_ = false;
   uint32_t stop_program_address_ = 0;
+  uint32_t control_pass_address_ = 0;
+  bool in_control_pass_ = false;
+  uint16_t pass_stack_ = 0;
+  uint64_t pass_entry_cycle_ = 0;
+  uint64_t last_pass_cycle_ = 0;
   uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
   std::deque<uint8_t> to_controller_;
   std::deque<uint8_t> to_host_;

@@ -1,0 +1,87 @@
+#include "autoseal/sim/firmware_machine.h"
+
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "autoseal/sim/avr_machine.h"
+
+namespace autoseal::sim {
+
+namespace {
+
+// The UART has been silent this long: the image's TX ring is empty (it sends back to back).
+constexpr uint64_t kTxQuietCycles = 16000 * 5;  // 5 ms
+
+class FirmwareMachine final : public Machine {
+ public:
+  FirmwareMachine(const std::string& elf, const PlantParams& plant, uint32_t baud)
+      : elf_(elf), m_(elf, plant, baud) {
+    m_.paint_stack();
+  }
+
+  std::string description() const override { return elf_ + " in simavr (ATmega2560, 16 MHz)"; }
+  void step() override { m_.step(); }
+  void reset() override {
+    m_.reset(ResetCause::kSimulated);
+    monitor_.reset();
+  }
+  bool hang_main_loop() override {
+    m_.hang_main_loop();
+    return true;
+  }
+  void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
+  std::vector<uint8_t> host_read() override {
+    std::vector<uint8_t> bytes = m_.host_read();
+    monitor_.feed(bytes.data(), bytes.size());
+    return bytes;
+  }
+  bool tx_drained() const override { return m_.cycles() - m_.last_uart_out_cycle() >= kTxQuietCycles; }
+  uint32_t rx_overruns() const override { return 0; }
+  void set_estop(bool asserted) override { m_.set_estop(asserted); }
+  void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
+    m_.set_code_done(std::move(fn));
+  }
+  ControllerView view() const override { return monitor_.view(); }
+  const Plant& plant() const override { return m_.plant(); }
+  int drive_x() const override { return m_.drive_x(); }
+  int drive_y() const override { return m_.drive_y(); }
+  uint64_t elapsed_ms() const override { return m_.elapsed_ms(); }
+
+  std::vector<std::string> extra_stats() const override {
+    const FirmwareCost c = m_.cost();
+    const RamUse ram = m_.ram_use();
+    char line[3][200];
+    std::snprintf(line[0], sizeof line[0],
+                  "firmware cycles:     control loop pass last %u, max %u (of 16000 a period); "
+                  "encoder ISR max %u; missed ticks %u",
+                  c.loop_cycles_last, c.loop_cycles_max, c.encoder_isr_cycles_max, c.missed_ticks);
+    std::snprintf(line[1], sizeof line[1],
+                  "firmware RAM:        static %u bytes, deepest stack %u bytes (since the last "
+                  "reset by sealsim), never touched %u bytes",
+                  ram.static_bytes, ram.stack_max_bytes, ram.free_bytes);
+    std::snprintf(line[2], sizeof line[2], "MCU boots:           %u (watchdog resets included)",
+                  m_.boots());
+    return {line[0], line[1], line[2]};
+  }
+
+ private:
+  std::string elf_;
+  AvrMachine m_;
+  WireMonitor monitor_;
+};
+
+}  // namespace
+
+std::unique_ptr<Machine> make_firmware_machine(const std::string& elf_path, const PlantParams& plant,
+                                               uint32_t baud) {
+  struct stat st{};
+  if (::stat(elf_path.c_str(), &st) != 0) {
+    throw std::runtime_error("--firmware " + elf_path + ": no such file");
+  }
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error("--firmware " + elf_path + ": not a file");
+  return std::make_unique<FirmwareMachine>(elf_path, plant, baud);
+}
+
+}  // namespace autoseal::sim

@@ -1,0 +1,89 @@
+#include "autoseal/sim/machine.h"
+
+#include "autoseal/sim/sim_machine.h"
+
+namespace autoseal::sim {
+
+void WireMonitor::feed(const uint8_t* data, size_t size) {
+  for (size_t i = 0; i < size; ++i) {
+    if (decoder_.push(data[i]) != FrameStatus::kFrame) continue;
+    ++frames_;
+    HelloMsg hello;
+    AckMsg ack;
+    StatusMsg status;
+    if (decode_message(decoder_, &hello) == DecodeResult::kOk) {
+      view_ = ControllerView{};
+      view_.session_id = hello.session_id;
+    } else if (decode_message(decoder_, &ack) == DecodeResult::kOk) {
+      view_.session_id = ack.session_id;
+      view_.state = ack.state;
+      view_.done_index = ack.done_index;
+    } else if (decode_message(decoder_, &status) == DecodeResult::kOk) {
+      view_.session_id = status.session_id;
+      view_.state = status.state;
+      view_.fault = status.fault;
+      view_.done_index = status.done_index;
+      view_.end_index = status.end_index;
+      view_.underruns = status.underruns;
+      view_.link = status.link;
+    }
+  }
+}
+
+void WireMonitor::reset() {
+  decoder_.reset();
+  view_ = ControllerView{};
+}
+
+namespace {
+
+class HostMachine final : public Machine {
+ public:
+  HostMachine(const PlantParams& plant, const core::ControllerConfig& config, uint32_t baud,
+              uint64_t seed)
+      : m_(plant, config, baud, seed) {}
+
+  std::string description() const override { return "firmware core on the host"; }
+  void step() override { m_.step(); }
+  void reset() override { m_.reset(ResetCause::kSimulated); }
+  bool hang_main_loop() override { return false; }
+  void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
+  std::vector<uint8_t> host_read() override { return m_.host_read(); }
+  bool tx_drained() const override { return m_.tx_drained(); }
+  uint32_t rx_overruns() const override { return m_.rx_overruns(); }
+  void set_estop(bool asserted) override { m_.set_estop(asserted); }
+  void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
+    m_.set_code_done(std::move(fn));
+  }
+  ControllerView view() const override {
+    const core::Controller& c = m_.controller();
+    ControllerView v;
+    v.state = c.state();
+    v.fault = c.fault();
+    v.session_id = c.session_id();
+    v.done_index = c.queue().done_index();
+    v.end_index = c.end_index();
+    v.underruns = c.underruns();
+    v.link = c.link();
+    v.following_error_x_counts = c.following_error_x_q8() / 256.0;
+    v.following_error_y_counts = c.following_error_y_q8() / 256.0;
+    return v;
+  }
+  const Plant& plant() const override { return m_.plant(); }
+  int drive_x() const override { return m_.last_command().drive_x; }
+  int drive_y() const override { return m_.last_command().drive_y; }
+  uint64_t elapsed_ms() const override { return m_.elapsed_ms(); }
+
+ private:
+  SimMachine m_;
+};
+
+}  // namespace
+
+std::unique_ptr<Machine> make_host_machine(const PlantParams& plant,
+                                           const core::ControllerConfig& config, uint32_t baud,
+                                           uint64_t seed) {
+  return std::make_unique<HostMachine>(plant, config, baud, seed);
+}
+
+}  // namespace autoseal::sim

@@ -1,0 +1,67 @@
+// hil_figures: the firmware's figures for CI, measured on the real image in simavr while it runs
+// the paper's closed 1016-code path on the default plant: control-loop pass cycles (last, max),
+// encoder ISR cycles (max), CPU load with both axes at no-load speed, and RAM: static data and the
+// deepest stack (the free RAM is painted before boot; its first overwritten byte marks the
+// deepest the stack went). Not a test: it prints, and exits non-zero only if the job did not run.
+//
+//   hil_figures [sealfw.elf]      (default: the image this build made)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "autoseal/sim/avr_machine.h"
+#include "autoseal/sim/reference_paths.h"
+#include "hil_job.h"
+
+int main(int argc, char** argv) {
+  using namespace autoseal::sim;
+  const std::string elf = argc > 1 ? argv[1] : SEALFW_ELF;
+  try {
+    const PlantParams plant;
+    AvrMachine m(elf, plant, 115200);
+    m.paint_stack();
+    const auto codes = closed_contour(1016);
+    const auto wall_start = std::chrono::steady_clock::now();
+    const hil::JobRun run = hil::run_job(m, codes, 400'000);
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double sim_s = static_cast<double>(run.sim_ms) / 1000.0;
+    const FirmwareCost cost = m.cost();
+    const RamUse ram = m.ram_use();
+    constexpr double kCpuHz = 16e6;
+    // No-load speed at the encoder: both axes, every edge an interrupt (x4 decoding).
+    const double edges_per_s_axis =
+        plant.motor.no_load_rpm / 60.0 * plant.x.counts_per_rev;
+    const double edges_per_s = edges_per_s_axis * 2;
+    const double isr_share = edges_per_s * cost.encoder_isr_cycles_max / kCpuHz;
+    const double loop_share = 1000.0 * cost.loop_cycles_max / kCpuHz;
+    std::printf("== firmware figures (%s in simavr, 16 MHz; closed 1016-code path, default plant)\n",
+                elf.c_str());
+    std::printf("job:                %s, %zu codes in %.1f s simulated (%.1f s wall, %.1fx real time)\n",
+                run.done ? "completed" : "NOT COMPLETED", run.executed.size(), sim_s,
+                wall_s, wall_s > 0 ? sim_s / wall_s : 0.0);
+    std::printf("control loop pass:  last %u cycles, max %u cycles (a period is 16000)%s\n",
+                cost.loop_cycles_last, cost.loop_cycles_max,
+                cost.loop_cycles_max > 16000 ? "  <- over one period" : "");
+    std::printf("main-loop pass:     max %u cycles (a control period plus the protocol work)\n",
+                cost.pass_cycles_max);
+    std::printf("missed ticks:       %u\n", cost.missed_ticks);
+    std::printf("encoder ISR:        max %u cycles (entry to RETI), %llu interrupts\n",
+                cost.encoder_isr_cycles_max, static_cast<unsigned long long>(cost.encoder_isr_count));
+    std::printf("CPU load at max motor speed: %.1f %% = encoder %.0f edges/s x %u cycles (%.1f %%) "
+                "+ control loop 1000/s x %u cycles (%.1f %%), over 16e6 (worst case: both axes at "
+                "no-load speed %.0f rpm, %d counts/rev)\n",
+                100.0 * (isr_share + loop_share), edges_per_s, cost.encoder_isr_cycles_max,
+                100.0 * isr_share, cost.loop_cycles_max, 100.0 * loop_share, plant.motor.no_load_rpm,
+                plant.x.counts_per_rev);
+    std::printf("RAM:                static %u bytes, deepest stack %u bytes, never touched %u bytes "
+                "(of 8192)\n",
+                ram.static_bytes, ram.stack_max_bytes, ram.free_bytes);
+    return run.done ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hil_figures: %s\n", e.what());
+    return 2;
+  }
+}

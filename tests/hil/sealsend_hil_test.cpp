@@ -1,0 +1,288 @@
+// The sealsend tests of tests/sender, against the real image: the sealsend program streams to
+// `sealsim --firmware sealfw.elf` over a real pseudo-tty (process.h: every child killed and reaped
+// on every path, every wait bounded). simavr reaches about 4x real time on one core, and the
+// image's 500 ms link watchdog runs in simulated time, so sealsim runs at --speed 4 here.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "process.h"
+
+namespace autoseal::hil {
+namespace {
+
+namespace fs = std::filesystem;
+using autoseal::sender::testing::Child;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+const std::string kSealsend = SEALSEND_PATH;
+const std::string kSealsim = SEALSIM_PATH;
+const std::string kImage = SEALFW_ELF;
+const std::string kSpeed = "4";
+
+// Codes for the exactly-once test under faults. The host test runs 10,000; the image in simavr
+// runs at ~4x real time and ~65-95 ms of simulated time per code, so 10,000 codes would take
+// 3-4 minutes of wall time for this test alone. 2,000 codes (~35-50 s) keep the whole HIL suite
+// near 2 minutes on 2 cores and still refill the image's queue many times, with hundreds of
+// corrupted, dropped and duplicated bytes each way.
+constexpr size_t kFaultJobCodes = 2000;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "sealsend_hil_XXXXXX").string();
+    path_ = ::mkdtemp(pattern.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::vector<int> write_codes(const std::string& path, size_t n, uint64_t seed) {
+  std::mt19937_64 random(seed);
+  std::vector<int> codes;
+  std::ostringstream text;
+  text << "# format: autoseal-codes 1\n# source: sealsend_hil_test\n# step_mm: 1.25\n# count: " << n
+       << "\n";
+  for (size_t i = 0; i < n; ++i) {
+    codes.push_back(static_cast<int>(random() % 9));
+    text << codes.back() << "\n";
+  }
+  std::ofstream(path) << text.str();
+  return codes;
+}
+
+struct TraceRow {
+  uint32_t index;
+  int code;
+  std::string session;
+};
+
+std::vector<TraceRow> read_trace(const std::string& path) {
+  std::vector<TraceRow> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (cells.size() < 8) continue;
+    rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[1]), cells[7]});
+  }
+  return rows;
+}
+
+nlohmann::json summary_of(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    const auto e = nlohmann::json::parse(line, nullptr, false);
+    if (e.is_object() && e.value("event", "") == "summary") return e;
+  }
+  return {};
+}
+
+bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+// sealsim --firmware in the background on its pty.
+class Sealsim {
+ public:
+  Sealsim(const TempDir& dir, std::vector<std::string> args)
+      : out_(dir.file("sealsim.out")), err_(dir.file("sealsim.err")) {
+    std::vector<std::string> argv = {kSealsim, "--firmware", kImage, "--speed", kSpeed};
+    argv.insert(argv.end(), args.begin(), args.end());
+    child_.emplace(argv, out_, err_);
+    const auto deadline = std::chrono::steady_clock::now() + seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = Child::read_file(out_);
+      const auto nl = text.find('\n');
+      if (nl != std::string::npos) {
+        pty_ = text.substr(0, nl);
+        return;
+      }
+      if (!child_->running()) break;
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    throw std::runtime_error("sealsim did not print its pty: " + Child::read_file(err_));
+  }
+  ~Sealsim() { stop(); }
+  const std::string& pty() const { return pty_; }
+  std::optional<int> wait(std::chrono::milliseconds timeout) { return child_->wait(timeout); }
+  // Stops sealsim (SIGTERM: trace written, stats printed) and returns its stdout.
+  std::string stop() {
+    if (child_ && child_->running()) {
+      child_->signal(SIGTERM);
+      child_->wait(seconds(10));
+    }
+    return Child::read_file(out_);
+  }
+
+ private:
+  std::string out_, err_;
+  std::optional<Child> child_;
+  std::string pty_;
+};
+
+struct SendResult {
+  std::optional<int> code;
+  std::string out, err;
+  double seconds = 0;
+};
+
+SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args, milliseconds timeout,
+                        const std::function<void(Child&)>& during = {}) {
+  std::vector<std::string> argv = {kSealsend};
+  argv.insert(argv.end(), args.begin(), args.end());
+  static int counter = 0;
+  const std::string tag = std::to_string(counter++);
+  const auto start = std::chrono::steady_clock::now();
+  Child child(argv, dir.file("sealsend" + tag + ".out"), dir.file("sealsend" + tag + ".err"));
+  if (during) during(child);
+  SendResult r;
+  r.code = child.wait(timeout);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.out = child.output();
+  r.err = child.errors();
+  return r;
+}
+
+TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), kFaultJobCodes, 42);
+  Sealsim sim(dir, {"--seed", "42", "--trace", dir.file("trace.csv"), "--exit-after-job",
+                    "--rx-corrupt", "1e-3", "--tx-corrupt", "1e-3", "--rx-drop", "0.01",
+                    "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
+                    "--rx-garbage-rate", "0.2", "--tx-garbage-rate", "0.2"});
+  const SendResult r =
+      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(200));
+  // --exit-after-job: sealsim ends by itself once its last replies have reached sealsend.
+  const std::optional<int> sim_code = sim.wait(seconds(15));
+  const std::string stats = sim.stop();
+  ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;
+  EXPECT_EQ(sim_code, 0) << stats;
+  const auto summary = summary_of(r.out);
+  EXPECT_EQ(summary.value("done_index", 0u), kFaultJobCodes);
+  EXPECT_GT(summary.value("invalid_frames", 0u), 0u) << "the faults must have bitten";
+  EXPECT_FALSE(contains(stats, "injected to controller: corrupted 0, dropped 0")) << stats;
+  EXPECT_FALSE(contains(stats, "injected to host:       corrupted 0, dropped 0")) << stats;
+  EXPECT_TRUE(contains(stats, "MCU boots:           1 ")) << "no reset on the way\n" << stats;
+  const auto trace = read_trace(dir.file("trace.csv"));
+  ASSERT_EQ(trace.size(), codes.size()) << stats;
+  for (size_t i = 0; i < trace.size(); ++i) {
+    ASSERT_EQ(trace[i].index, i) << "trace row " << i;
+    ASSERT_EQ(trace[i].code, codes[i]) << "index " << i;
+    ASSERT_EQ(trace[i].session, trace[0].session);
+  }
+  std::printf("%zu codes exactly once through the image in %.1f s wall\n%s", codes.size(), r.seconds,
+              stats.c_str());
+}
+
+TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 400, 7);
+  const uint32_t reset_at = 150;
+  Sealsim sim(dir, {"--seed", "7", "--reset-at-index", std::to_string(reset_at), "--trace",
+                    dir.file("trace.csv")});
+  const SendResult first =
+      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
+  ASSERT_EQ(first.code, 6) << first.err;
+  const auto summary = summary_of(first.out);
+  EXPECT_TRUE(contains(first.err, "reset")) << first.err;
+  EXPECT_LE(summary.value("done_index", 0u), reset_at);
+  EXPECT_GE(summary.value("acked_index", 0u), reset_at);
+  const SendResult second = run_sealsend(
+      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(reset_at), dir.file("job.txt")},
+      seconds(90));
+  ASSERT_EQ(second.code, 0) << second.err;
+  sim.stop();
+  const auto trace = read_trace(dir.file("trace.csv"));
+  std::map<uint32_t, int> seen;
+  for (const TraceRow& row : trace) {
+    ++seen[row.index];
+    EXPECT_EQ(row.code, codes[row.index]);
+  }
+  ASSERT_EQ(seen.size(), codes.size());
+  for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
+  EXPECT_NE(trace.front().session, trace.back().session);
+}
+
+TEST(HilSealsend, CtrlCMidJobAbortsWithMotorsOffAndExits130) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 3000, 9);
+  Sealsim sim(dir, {"--seed", "9", "--trace", dir.file("trace.csv")});
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")},
+                                    seconds(30), [](Child& child) {
+                                      std::this_thread::sleep_for(seconds(4));
+                                      child.signal(SIGINT);
+                                    });
+  ASSERT_EQ(r.code, 130) << r.err;
+  const auto summary = summary_of(r.out);
+  EXPECT_TRUE(summary.value("motors_off_confirmed", false)) << r.out;
+  const uint32_t done = summary.value("done_index", 0u);
+  EXPECT_GT(done, 0u);
+  EXPECT_LT(done, 3000u);
+  std::this_thread::sleep_for(seconds(1));
+  const std::string stats = sim.stop();
+  // The H-bridge outputs of the image, as the harness reads them from the pins.
+  EXPECT_TRUE(contains(stats, "drive at exit:       x 0, y 0")) << stats;
+  EXPECT_EQ(read_trace(dir.file("trace.csv")).size(), done) << "nothing ran after the abort";
+}
+
+TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 400, 21);
+  Sealsim sim(dir, {"--seed", "21", "--hang-at-index", "120", "--trace", dir.file("trace.csv")});
+  const SendResult r =
+      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
+  const std::string stats = sim.stop();
+  ASSERT_EQ(r.code, 6) << r.err << "\n" << stats;
+  EXPECT_TRUE(contains(r.err, "reset")) << r.err;
+  EXPECT_LE(summary_of(r.out).value("done_index", 0u), 120u);
+  EXPECT_TRUE(contains(stats, "hangs injected:      1")) << stats;
+  EXPECT_TRUE(contains(stats, "MCU boots:           2 ")) << "the AVR watchdog reset it\n" << stats;
+  EXPECT_TRUE(contains(stats, "drive at exit:       x 0, y 0")) << stats;
+  const auto trace = read_trace(dir.file("trace.csv"));
+  ASSERT_FALSE(trace.empty());
+  EXPECT_EQ(trace.back().index, 119u) << "the hung image executed nothing more";
+}
+
+TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 400, 23);
+  Sealsim sim(dir, {"--seed", "23", "--estop-at-index", "100", "--trace", dir.file("trace.csv")});
+  const SendResult r =
+      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+  const std::string stats = sim.stop();
+  ASSERT_EQ(r.code, 4) << r.err << "\n" << stats;
+  EXPECT_TRUE(contains(r.err, "emergency stop")) << r.err;
+  EXPECT_TRUE(contains(stats, "drive at exit:       x 0, y 0")) << stats;
+  EXPECT_TRUE(contains(stats, "[emergency stop]")) << stats;
+}
+
+}  // namespace
+}  // namespace autoseal::hil
