@@ -23,8 +23,9 @@ set(_avr_flags "-mmcu=${AVR_MCU} -DF_CPU=${AVR_F_CPU} -ffunction-sections -fdata
 set(CMAKE_C_FLAGS_INIT "${_avr_flags}")
 set(CMAKE_CXX_FLAGS_INIT "${_avr_flags} -fno-exceptions -fno-rtti -fno-threadsafe-statics")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-mmcu=${AVR_MCU} -Wl,--gc-sections")
-# -mcall-prologues and -mrelax: shared register save/restore and short calls, about 300 bytes less.
-set(_avr_size_flags "-Os -flto -mcall-prologues -mrelax")
+# -mcall-prologues, -mrelax: shared register save/restore, short calls (~300 bytes);
+# -fno-split-wide-types: avr-gcc 5.4 otherwise bloats 32-bit arithmetic (~3 KB on this image).
+set(_avr_size_flags "-Os -flto -mcall-prologues -mrelax -fno-split-wide-types")
 set(CMAKE_C_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_CXX_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_EXE_LINKER_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")

@@ -154,7 +154,9 @@ bool is_valid(const HelloMsg& m) {
   return m.session_id != 0 && m.queue_capacity != 0 && m.counts_per_step != 0 &&
          m.step_um != 0 && m.max_codes_per_frame != 0 &&
          m.max_codes_per_frame <= kMaxCodesPerFrame &&
-         below(static_cast<uint8_t>(m.reset_cause), kResetCauseCount);
+         below(static_cast<uint8_t>(m.reset_cause), kResetCauseCount) &&
+         (m.previous_session_id != 0 || m.previous_done_index == 0) &&
+         m.previous_session_id != m.session_id;
 }
 
 bool is_valid(const AckMsg& m) {
@@ -244,6 +246,8 @@ void write_body(const HelloMsg& m, ByteWriter& w) {
   w.u16(m.step_um);
   w.u8(m.max_codes_per_frame);
   write_enum(w, m.reset_cause);
+  w.u32(m.previous_session_id);
+  w.u32(m.previous_done_index);
 }
 
 bool read_body(ByteReader& r, HelloMsg* m) {
@@ -257,6 +261,8 @@ bool read_body(ByteReader& r, HelloMsg* m) {
   m->step_um = r.u16();
   m->max_codes_per_frame = r.u8();
   m->reset_cause = read_enum<ResetCause>(r);
+  m->previous_session_id = r.u32();
+  m->previous_done_index = r.u32();
   return r.done() && is_valid(*m);
 }
 

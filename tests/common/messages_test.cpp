@@ -59,6 +59,8 @@ HelloMsg sample_hello() {
   m.step_um = 1250;
   m.max_codes_per_frame = kMaxCodesPerFrame;
   m.reset_cause = ResetCause::kExternal;
+  m.previous_session_id = 0x12345678;
+  m.previous_done_index = 300;
   return m;
 }
 
@@ -106,12 +108,15 @@ TEST(Messages, HelloRoundTrip) {
   EXPECT_EQ(out.step_um, 1250);
   EXPECT_EQ(out.max_codes_per_frame, kMaxCodesPerFrame);
   EXPECT_EQ(out.reset_cause, ResetCause::kExternal);
+  EXPECT_EQ(out.previous_session_id, 0x12345678u);
+  EXPECT_EQ(out.previous_done_index, 300u);
 }
 
 TEST(Messages, HelloBodyLayoutIsLittleEndian) {
   const Bytes body = body_of(sample_hello());
   const Bytes expected = {0x01, 0x01, 0x02, 0x03, 0x01, 0xEE, 0xFF, 0xC0, 0x00, 0x02,
-                          0xE0, 0x01, 0xE2, 0x04, 0xF0, 0x02};
+                          0xE0, 0x01, 0xE2, 0x04, 0xF0, 0x02, 0x78, 0x56, 0x34, 0x12,
+                          0x2C, 0x01, 0x00, 0x00};
   EXPECT_EQ(body, expected);
 }
 
@@ -247,6 +252,8 @@ TEST(Messages, EveryOutOfRangeHelloFieldIsRejected) {
       with([](HelloMsg& m) { m.max_codes_per_frame = 0; }),
       with([](HelloMsg& m) { m.max_codes_per_frame = kMaxCodesPerFrame + 1; }),
       with([](HelloMsg& m) { m.reset_cause = static_cast<ResetCause>(kResetCauseCount); }),
+      with([](HelloMsg& m) { m.previous_session_id = 0; }),  // progress of an unknown session
+      with([](HelloMsg& m) { m.previous_session_id = m.session_id; }),
   };
   for (const HelloMsg& m : bad) {
     EXPECT_TRUE(wire_of(m).empty());

@@ -53,7 +53,9 @@ std::vector<Example> examples() {
   hello.counts_per_step = 480;
   hello.step_um = 1250;
   hello.max_codes_per_frame = kMaxCodesPerFrame;
-  hello.reset_cause = ResetCause::kExternal;
+  hello.reset_cause = ResetCause::kWatchdog;
+  hello.previous_session_id = 0x5EA10000;
+  hello.previous_done_index = 412;
 
   CodesMsg codes{};
   codes.first_index = 0;

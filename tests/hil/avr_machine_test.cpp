@@ -91,17 +91,23 @@ TEST(Hil, EachCodeMovesThePlantOneStep) {
     EXPECT_EQ(done[i].target.y, y);
   }
   link.pump(300);
-  // Net move of this path: +2 steps in X, 0 in Y; 480 counts a step.
-  EXPECT_NEAR(m.plant().encoder_count(Axis::kX), 2 * 480, 24);
-  EXPECT_NEAR(m.plant().encoder_count(Axis::kY), 0, 24);
+  // Net move of this path: +2 steps in X, 0 in Y; 480 counts a step. The last code completes
+  // within the controller's 24-count tolerance; the motors then go off and the carriage may coast
+  // a little further, so a tenth of a step (48 counts, 0.125 mm) is the bound here.
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kX), 2 * 480, 48);
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kY), 0, 48);
   EXPECT_EQ(m.drive_x(), 0);
   EXPECT_EQ(m.drive_y(), 0);
   const FirmwareCost cost = m.cost();
   EXPECT_GT(cost.loop_cycles_max, 0u);
-  EXPECT_LT(cost.loop_cycles_max, 16000u) << "a control period must fit in 1 ms";
+  EXPECT_LT(cost.loop_cycles_max, 16000u) << "a control period must fit in its 1 ms";
+  // A pass may run past one period while it answers a frame, but never so long that a tick is
+  // lost: the tick flag holds one pending period.
+  EXPECT_LT(cost.pass_cycles_max, 2 * 16000u);
+  EXPECT_EQ(cost.missed_ticks, 0u);
   EXPECT_GT(cost.encoder_isr_count, 0u);
-  std::printf("control loop pass: last %u, max %u cycles; encoder ISR max %u cycles (%llu ISRs)\n",
-              cost.loop_cycles_last, cost.loop_cycles_max, cost.encoder_isr_cycles_max,
+  std::printf("control period: last %u, max %u cycles; longest pass %u; encoder ISR max %u cycles (%llu ISRs)\n",
+              cost.loop_cycles_last, cost.loop_cycles_max, cost.pass_cycles_max, cost.encoder_isr_cycles_max,
               static_cast<unsigned long long>(cost.encoder_isr_count));
 }
 
@@ -115,6 +121,9 @@ TEST(Hil, WatchdogEndsAHungLoopWithANewSession) {
   ASSERT_EQ(link.hellos.size(), 2u) << "the watchdog should have reset the MCU";
   EXPECT_NE(link.hellos[1].session_id, link.hellos[0].session_id);
   EXPECT_EQ(link.hellos[1].reset_cause, ResetCause::kWatchdog);
+  EXPECT_EQ(link.hellos[1].previous_session_id, link.hellos[0].session_id)
+      << "the reset carry survives a watchdog reset";
+  EXPECT_EQ(link.hellos[0].previous_session_id, 0u) << "nothing is carried from power-on";
   EXPECT_EQ(m.boots(), 2u);
 }
 

@@ -25,9 +25,11 @@ class ByteWriter {
   }
   void u32(uint32_t v) {
     if (!reserve(4)) return;
-    for (int shift = 0; shift < 32; shift += 8) {
-      buffer_[size_++] = static_cast<uint8_t>(v >> shift);
-    }
+    // Constant shifts: a shift by a variable is a bit-by-bit loop on the AVR.
+    buffer_[size_++] = static_cast<uint8_t>(v);
+    buffer_[size_++] = static_cast<uint8_t>(v >> 8);
+    buffer_[size_++] = static_cast<uint8_t>(v >> 16);
+    buffer_[size_++] = static_cast<uint8_t>(v >> 24);
   }
   void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
 
@@ -66,10 +68,9 @@ class ByteReader {
   }
   uint32_t u32() {
     if (!take(4)) return 0;
-    uint32_t v = 0;
-    for (int i = 3; i >= 0; --i) {
-      v = (v << 8) | data_[pos_ + static_cast<size_t>(i)];
-    }
+    const uint8_t* p = data_ + pos_;
+    const uint32_t v = static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
+                       static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
     pos_ += 4;
     return v;
   }

@@ -10,7 +10,8 @@
 namespace autoseal {
 
 // Worst-case encoded size of n bytes, without the 0x00 delimiter.
-constexpr size_t cobs_max_encoded_size(size_t n) { return n + 1 + n / 254; }
+// (No division for the short frames of this protocol: it costs ~200 cycles on the AVR.)
+constexpr size_t cobs_max_encoded_size(size_t n) { return n + 1 + (n < 254 ? 0 : n / 254); }
 
 // Encodes `size` bytes of `in` into `out` (capacity `out_capacity`), without a delimiter.
 // Returns the encoded length, or 0 if `out` is too small. The output never contains 0x00.

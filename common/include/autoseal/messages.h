@@ -157,6 +157,11 @@ struct HelloMsg {
   uint16_t step_um;           // lattice step in micrometres
   uint8_t max_codes_per_frame;
   ResetCause reset_cause;
+  // How far the session before this boot got, when the reset kept RAM (watchdog, reset pin, a
+  // firmware-requested restart; not power-on or brown-out): every code below
+  // previous_done_index had been executed. 0 and 0 when unknown.
+  uint32_t previous_session_id;
+  uint32_t previous_done_index;
 };
 
 // Sent for every accepted host frame. Cumulative: every code below next_index is queued or done.

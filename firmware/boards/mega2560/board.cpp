@@ -87,8 +87,14 @@ static_assert(kEncoderYA.port == 'D' && kEncoderYB.port == 'D', "Y encoder on IN
 
 core::SerialRx g_rx;
 core::SerialTx g_tx;
-volatile int32_t g_count_x;
-volatile int32_t g_count_y;
+// The ISRs count in 16 bits (cheap to save and add); the main loop widens them to 32 bits. It
+// reads far more often than 32768 edges can pass (a few seconds at full speed), so no wrap is lost.
+volatile int16_t g_edges_x;
+volatile int16_t g_edges_y;
+int32_t g_count_x;  // main loop only
+int32_t g_count_y;
+int16_t g_seen_x;
+int16_t g_seen_y;
 uint8_t g_state_x;  // ISR-owned
 uint8_t g_state_y;
 volatile uint8_t g_tick_pending;
@@ -145,7 +151,7 @@ ISR(TIMER1_COMPA_vect) {
 ISR(INT4_vect) {
   const uint8_t pins = PINE;
   const uint8_t state = quadrature_state(pins, kEncoderXA.bit, kEncoderXB.bit);
-  g_count_x += kQuadratureDelta[(g_state_x << 2) | state];
+  g_edges_x = static_cast<int16_t>(g_edges_x + kQuadratureDelta[(g_state_x << 2) | state]);
   g_state_x = state;
 }
 ISR(INT5_vect, ISR_ALIASOF(INT4_vect));
@@ -153,7 +159,7 @@ ISR(INT5_vect, ISR_ALIASOF(INT4_vect));
 ISR(INT3_vect) {
   const uint8_t pins = PIND;
   const uint8_t state = quadrature_state(pins, kEncoderYA.bit, kEncoderYB.bit);
-  g_count_y += kQuadratureDelta[(g_state_y << 2) | state];
+  g_edges_y = static_cast<int16_t>(g_edges_y + kQuadratureDelta[(g_state_y << 2) | state]);
   g_state_y = state;
 }
 ISR(INT2_vect, ISR_ALIASOF(INT3_vect));
@@ -247,27 +253,23 @@ bool Board::take_tick() {
     due = g_tick_pending != 0;
     g_tick_pending = 0;
   }
-  took_tick_ = took_tick_ || due;
   return due;
 }
 
-bool Board::took_tick() {
-  const bool took = took_tick_;
-  took_tick_ = false;
-  return took;
+namespace {
+
+int32_t widen(volatile int16_t& edges, int16_t& seen, int32_t& count) {
+  int16_t now;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { now = edges; }
+  count += static_cast<int16_t>(static_cast<uint16_t>(now) - static_cast<uint16_t>(seen));
+  seen = now;
+  return count;
 }
 
-int32_t Board::encoder_x() {
-  int32_t v;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_count_x; }
-  return v;
-}
+}  // namespace
 
-int32_t Board::encoder_y() {
-  int32_t v;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_count_y; }
-  return v;
-}
+int32_t Board::encoder_x() { return widen(g_edges_x, g_seen_x, g_count_x); }
+int32_t Board::encoder_y() { return widen(g_edges_y, g_seen_y, g_count_y); }
 
 bool Board::estop_asserted() {
   return (PIN_PORT(kEmergencyStop)::in() & mask(kEmergencyStop)) == 0;
@@ -278,7 +280,10 @@ namespace {
 uint16_t duty_of(int16_t drive) {
   const uint16_t magnitude = static_cast<uint16_t>(drive < 0 ? -drive : drive);
   const uint16_t clamped = magnitude > core::kPwmMax ? static_cast<uint16_t>(core::kPwmMax) : magnitude;
-  return static_cast<uint16_t>(static_cast<uint32_t>(clamped) * kPwmTop / core::kPwmMax);
+  // clamped * kPwmTop / kPwmMax with a multiply and a shift: no division in the control path.
+  constexpr uint32_t kScaleQ8 = ((static_cast<uint32_t>(kPwmTop) << 8) + core::kPwmMax / 2) / core::kPwmMax;
+  static_assert((core::kPwmMax * kScaleQ8 + 128) >> 8 == kPwmTop, "full drive is full duty");
+  return static_cast<uint16_t>((clamped * kScaleQ8 + 128) >> 8);
 }
 
 // One H-bridge channel: direction pins, then the enable's PWM; 0 disconnects the PWM output and

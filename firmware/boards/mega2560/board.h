@@ -39,11 +39,6 @@ class Board {
   void show_state(ControllerState state, uint32_t ticks);
   // Control ticks the main loop came too late for (each one is a missed control period).
   uint16_t missed_ticks() const;
-  // True once after a take_tick() that returned true: the loop pass ran the control period.
-  bool took_tick();
-
- private:
-  bool took_tick_ = false;
 };
 
 }  // namespace mega2560

@@ -2,7 +2,6 @@
 // core (firmware/core) runs behind the ATmega2560 board, one main loop, interrupts only for bytes,
 // encoder edges and the control tick.
 #include <avr/interrupt.h>
-#include <avr/io.h>
 #include <string.h>
 
 #include "autoseal/core/board.h"
@@ -22,8 +21,11 @@ namespace {
 namespace mega2560 = autoseal::mega2560;
 
 mega2560::Board g_board;
-autoseal::core::Controller g_controller(g_board.rx(), g_board.tx(),
-                                        autoseal::core::ControllerConfig());
+// Kept across resets that keep RAM (the C runtime does not clear .noinit): HELLO reports it.
+autoseal::core::ResetCarry g_reset_carry __attribute__((section(".noinit")));
+// A constant the C runtime copies in one loop: built field by field at start-up it cost ~500 bytes.
+const autoseal::core::ControllerConfig kConfig{};
+autoseal::core::Controller g_controller(g_board.rx(), g_board.tx(), kConfig);
 
 void probe_put(size_t at, uint32_t value, uint8_t bytes) {
   for (uint8_t i = 0; i < bytes; ++i) {
@@ -46,27 +48,24 @@ void record_code_done(void*, const autoseal::core::CodeDone& done) {
 
 }  // namespace
 
+// One function for the control period so the simavr harness can time it by its symbol (probe.h).
+extern "C" __attribute__((noinline, used)) bool sealfw_control_pass() {
+  return autoseal::core::run_control_tick(g_board, g_controller);
+}
+
 int main() {
   g_board.init();
   g_controller.set_code_done_observer(&record_code_done, nullptr);
+  g_controller.use_reset_carry(&g_reset_carry);
   g_controller.boot(g_board.make_session_id(), g_board.reset_cause());
   probe_put(mega2560::kProbeMagic, mega2560::kProbeMagicValue, 2);
-  // Timer5 counts CPU cycles (no prescaler) to measure the loop; it wraps every 4.096 ms.
-  TCCR5A = 0;
-  TCCR5B = _BV(CS50);
-  uint16_t loop_max = 0;
   sei();
   for (;;) {
     g_board.service_watchdog();
-    const uint16_t start = TCNT5;
-    autoseal::core::run_once(g_board, g_controller);
-    if (g_board.took_tick()) {
-      const uint16_t cycles = static_cast<uint16_t>(TCNT5 - start);
-      if (cycles > loop_max) loop_max = cycles;
-      probe_put(mega2560::kProbeLoopCyclesLast, cycles, 2);
-      probe_put(mega2560::kProbeLoopCyclesMax, loop_max, 2);
+    if (sealfw_control_pass()) {
       probe_put(mega2560::kProbeMissedTicks, g_board.missed_ticks(), 2);
     }
+    autoseal::core::run_protocol(g_board, g_controller);
     g_board.show_state(g_controller.state(), g_controller.ticks());
   }
 }

@@ -1,7 +1,7 @@
 // The firmware's probe: a small block of RAM at the symbol `sealfw_probe` that the image keeps up
 // to date for the hardware-in-the-loop harness (sim/avr), which reads it through simavr: the
-// codes executed (for the trace) and the control loop's cost in CPU cycles. It is part of the
-// flashed image too (about 100 bytes of RAM), so the tested image is the shipped one.
+// codes executed (for the trace) and lost control periods. It is part of the flashed image too
+// (about 180 bytes of RAM), so the tested image is the shipped one.
 // Plain C++14, no <avr/...>: the offsets below are the layout for both sides, little-endian.
 #ifndef AUTOSEAL_BOARDS_MEGA2560_PROBE_H
 #define AUTOSEAL_BOARDS_MEGA2560_PROBE_H
@@ -25,13 +25,15 @@ constexpr size_t kProbeRecordMeasuredX = 13;
 constexpr size_t kProbeRecordMeasuredY = 17;
 constexpr uint8_t kProbeRecords = 8;  // a ring; the harness polls far faster than codes complete
 
-constexpr size_t kProbeMagic = 0;            // u16, kProbeMagicValue once the image has booted
-constexpr size_t kProbeWriteCount = 2;       // u8, records written since boot (wraps)
-constexpr size_t kProbeLoopCyclesLast = 3;   // u16, CPU cycles of the last main-loop pass with a control tick
-constexpr size_t kProbeLoopCyclesMax = 5;    // u16, the largest such pass since boot
-constexpr size_t kProbeMissedTicks = 7;      // u16, control periods the loop came too late for
-constexpr size_t kProbeRing = 9;
+constexpr size_t kProbeMagic = 0;          // u16, kProbeMagicValue once the image has booted
+constexpr size_t kProbeWriteCount = 2;     // u8, records written since boot (wraps)
+constexpr size_t kProbeMissedTicks = 3;    // u16, control periods lost (the loop came too late)
+constexpr size_t kProbeRing = 5;
 constexpr size_t kProbeSize = kProbeRing + kProbeRecords * kProbeRecordSize;
+
+// The main loop calls this function once a pass (extern "C", never inlined); it runs the control
+// period when one is due and returns true then. The harness times it from entry to return.
+constexpr const char* kControlPassSymbol = "sealfw_control_pass";
 constexpr uint16_t kProbeMagicValue = 0x5EA1;
 
 }  // namespace mega2560

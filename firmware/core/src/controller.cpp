@@ -8,13 +8,18 @@ namespace {
 // Worst-case wire size of one reply (STATUS is the largest controller message).
 constexpr size_t kStatusBodySize = 49;
 constexpr size_t kMaxReplyWireSize =
-    cobs_max_encoded_size(kFrameHeaderSize + kStatusBodySize + kFrameCrcSize) + 1;
+    cobs_max_encoded_size(kFrameHeaderSize + kStatusBodySize + kFrameCrcSize) + 2;
 // Handling one frame sends at most one reply; a pending STATUS may come on top of it.
 constexpr uint16_t kTxReserve = static_cast<uint16_t>(2 * kMaxReplyWireSize);
 static_assert(kTxReserve <= SerialTx::kCapacity, "TX ring too small for two replies");
 
 void count(uint16_t* counter) {
   if (*counter != UINT16_MAX) ++*counter;
+}
+
+constexpr uint32_t kCarryKey = 0xA5C3E10Fu;
+uint32_t carry_check(uint32_t session_id, uint32_t done_index) {
+  return (session_id ^ kCarryKey) + (done_index * 2654435761u);
 }
 
 int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
@@ -40,10 +45,28 @@ NakReason nak_for(DecodeResult result) {
 }  // namespace
 
 Controller::Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
-    : rx_(rx), tx_(tx), config_(config), counts_per_step_(config.counts_per_step()) {}
+    : rx_(rx),
+      tx_(tx),
+      config_(config),
+      counts_per_step_(config.counts_per_step()),
+      stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
+      link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
+      corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
+                                  kControlPeriodUs) {}
 
 void Controller::boot(uint32_t session_id, ResetCause cause) {
+  const bool ram_kept = cause != ResetCause::kPowerOn && cause != ResetCause::kBrownOut;
+  const ResetCarry carry = *carry_;
+  if (ram_kept && carry.session_id != 0 &&
+      carry.check == carry_check(carry.session_id, carry.done_index)) {
+    previous_session_id_ = carry.session_id;
+    previous_done_index_ = carry.done_index;
+  } else {
+    previous_session_id_ = 0;
+    previous_done_index_ = 0;
+  }
   session_id_ = session_id == 0 ? 1 : session_id;
+  if (session_id_ == previous_session_id_) session_id_ = ~session_id_ | 1u;
   reset_cause_ = cause;
   state_ = ControllerState::kIdle;
   fault_ = FaultCode::kNone;
@@ -67,36 +90,45 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   link_ = {};
   hello_pending_ = true;
   status_pending_ = false;
+  save_carry();
+}
+
+void Controller::save_carry() {
+  const uint32_t done = queue_.done_index();
+  carry_->session_id = session_id_;
+  carry_->done_index = done;
+  carry_->check = carry_check(session_id_, done);
 }
 
 // --- protocol -----------------------------------------------------------------------------
 
 void Controller::service() {
+  // At most one frame sent or one received frame handled per call, so a main-loop pass stays
+  // well inside one control period on the AVR and the next tick is never late.
   if (hello_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
     hello_pending_ = false;
     send_hello();
+    return;
   }
   if (status_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
     status_pending_ = false;
     send_status();
+    return;
   }
   uint8_t byte = 0;
   while (tx_.free_space() >= kTxReserve && rx_.pop(&byte)) {
     const FrameStatus status = decoder_.push(byte);
     if (status != FrameStatus::kPending) {
       handle_frame(status);
+      return;
     }
-  }
-  if (status_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
-    status_pending_ = false;
-    send_status();
   }
 }
 
 void Controller::handle_frame(FrameStatus status) {
   if (status != FrameStatus::kFrame) {
     count(status == FrameStatus::kBadCrc ? &link_.crc_errors : &link_.framing_errors);
-    if (!corrupt_nak_sent_ || tick_ - last_corrupt_nak_tick_ >= config_.corrupt_nak_interval_ms) {
+    if (!corrupt_nak_sent_ || tick_ - last_corrupt_nak_tick_ >= corrupt_nak_interval_ticks_) {
       corrupt_nak_sent_ = true;
       last_corrupt_nak_tick_ = tick_;
       send_nak(0, NakReason::kCorruptFrame);
@@ -271,12 +303,14 @@ template <typename Message>
 void Controller::send(const Message& message) {
   uint8_t wire[kMaxWireFrameSize];
   const size_t n = encode_message(message, tx_seq_, wire, sizeof wire);
-  if (n == 0 || n > tx_.free_space()) {
+  // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
+  if (n == 0 || n + 1 > tx_.free_space()) {
     // An unencodable reply or a full ring is a firmware bug: every caller checked for room.
     enter_fault(FaultCode::kInternal);
     return;
   }
   ++tx_seq_;
+  tx_.push(kFrameDelimiter);
   for (size_t i = 0; i < n; ++i) {
     tx_.push(wire[i]);
   }
@@ -319,6 +353,8 @@ HelloMsg Controller::hello() const {
   h.step_um = config_.step_um;
   h.max_codes_per_frame = kMaxCodesPerFrame;
   h.reset_cause = reset_cause_;
+  h.previous_session_id = previous_session_id_;
+  h.previous_done_index = previous_done_index_;
   return h;
 }
 
@@ -360,6 +396,7 @@ void Controller::start_job(const StartMsg& start) {
   stall_counts_x_ = 0;
   stall_counts_y_ = 0;
   hold_reason_ = HoldReason::kNone;
+  save_carry();
   enter_state(ControllerState::kRunning);
 }
 
@@ -417,12 +454,12 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
     return false;
   }
   if (*ticks < UINT16_MAX) ++*ticks;
-  return *ticks >= static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
+  return *ticks >= stall_limit_ticks_;
 }
 
 ActuatorCommand Controller::run_motion() {
   if (state_ == ControllerState::kRunning &&
-      tick_ - last_rx_tick_ >= static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs) {
+      tick_ - last_rx_tick_ >= link_timeout_ticks_) {
     hold_reason_ = HoldReason::kLinkLost;
     enter_state(ControllerState::kStopping);
   }
@@ -531,6 +568,7 @@ void Controller::complete_codes() {
       observer_(observer_context_, done);
     }
   }
+  if (reached_end != first) save_carry();
   if (done_position_.x != reached_target.x || done_position_.y != reached_target.y) {
     enter_fault(FaultCode::kInternal);
   }

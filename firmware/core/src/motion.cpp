@@ -5,6 +5,13 @@ namespace core {
 
 namespace {
 
+// x / 2^bits, truncating toward zero like `/`, as shifts: the AVR has no divider, and avr-gcc
+// calls a ~600-cycle library routine for a signed 32-bit division even by a power of two.
+template <int bits>
+int32_t div_pow2(int32_t x) {
+  return x >= 0 ? (x >> bits) : -((-x) >> bits);
+}
+
 int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
 int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
 int32_t abs32(int32_t a) { return a < 0 ? -a : a; }
@@ -18,7 +25,10 @@ int32_t reachable_speed(int32_t v_limit, int32_t accel, int32_t distance) {
   const uint32_t room = UINT32_MAX - v2;
   const uint32_t a2 = 2u * static_cast<uint32_t>(accel);
   const uint32_t d = static_cast<uint32_t>(distance);
-  const uint32_t brake = (a2 != 0 && d > room / a2) ? room : a2 * d;
+  // Small operands cannot overflow the product: skip the (slow, on the AVR) division check.
+  const bool small = a2 <= 0xFFu && d <= 0xFFFFFFu;  // a product below 2^32
+  const uint32_t brake = small ? (a2 * d > room ? room : a2 * d)
+                               : ((a2 != 0 && d > room / a2) ? room : a2 * d);
   return static_cast<int32_t>(isqrt32(v2 + brake));
 }
 
@@ -50,7 +60,8 @@ int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const Control
   if (change == 0) {
     return config.cruise_speed_q8;
   }
-  return min32(config.cruise_speed_q8, config.junction_dv_q8 / change);
+  // Each axis's delta is -1..1, so the change is 1 or 2: a shift, not a division.
+  return min32(config.cruise_speed_q8, change == 1 ? config.junction_dv_q8 : config.junction_dv_q8 >> 1);
 }
 
 void PathReference::reset(uint32_t first_index, uint16_t counts_per_step) {
@@ -140,7 +151,7 @@ int16_t AxisServo::update(int32_t reference_q8, int32_t reference_velocity_q8,
                           int32_t measured_counts, const ControllerConfig& config) {
   const int32_t raw_velocity_q8 = (measured_counts - last_counts_) * 256;
   last_counts_ = measured_counts;
-  velocity_q8_ = (3 * velocity_q8_ + raw_velocity_q8) / 4;
+  velocity_q8_ = div_pow2<2>(3 * velocity_q8_ + raw_velocity_q8);
 
   // Errors beyond +-512 counts are a fault a tick later anyway; the clamp keeps products in range.
   const int32_t kErrorClamp = 512L * 256;
@@ -149,9 +160,9 @@ int16_t AxisServo::update(int32_t reference_q8, int32_t reference_velocity_q8,
   const bool holding = reference_velocity_q8 == 0 &&
                        abs32(error) <= config.hold_deadband_counts * 256;
 
-  int32_t out_q8 = (config.ff_q8 * reference_velocity_q8) / 256;
-  out_q8 += holding ? 0 : (config.kp_q8 * error) / 256;
-  out_q8 += (config.kd_q8 * (reference_velocity_q8 - velocity_q8_)) / 256;
+  int32_t out_q8 = div_pow2<8>(config.ff_q8 * reference_velocity_q8);
+  out_q8 += holding ? 0 : div_pow2<8>(config.kp_q8 * error);
+  out_q8 += div_pow2<8>(config.kd_q8 * (reference_velocity_q8 - velocity_q8_));
   if (reference_velocity_q8 > 0) out_q8 += config.friction_ff_pwm * 256;
   if (reference_velocity_q8 < 0) out_q8 -= config.friction_ff_pwm * 256;
 
@@ -161,10 +172,10 @@ int16_t AxisServo::update(int32_t reference_q8, int32_t reference_velocity_q8,
                                     (unclamped <= -limit_q8 && error < 0);
   if (!holding && !saturated_with_error) {
     const int32_t integral_limit = config.integral_limit_pwm * 256;
-    integral_q8_ = clamp32(integral_q8_ + (config.ki_q8 * error) / 256, -integral_limit,
+    integral_q8_ = clamp32(integral_q8_ + div_pow2<8>(config.ki_q8 * error), -integral_limit,
                            integral_limit);
   }
-  const int32_t pwm = clamp32((out_q8 + integral_q8_) / 256, -kPwmMax, kPwmMax);
+  const int32_t pwm = clamp32(div_pow2<8>(out_q8 + integral_q8_), -kPwmMax, kPwmMax);
   return static_cast<int16_t>(pwm);
 }
 

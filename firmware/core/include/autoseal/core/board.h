@@ -37,19 +37,33 @@ struct ActuatorCommand {
 
 constexpr ActuatorCommand kMotorsOff = {0, 0, false};
 
-// One pass of the main loop: a control tick when one is due, then the protocol.
+// The control period, when one is due: sensors in, controller, actuators out. True if it ran.
 template <typename Board, typename Controller>
-void run_once(Board& board, Controller& controller) {
-  if (board.take_tick()) {
-    const SensorSample in = {board.encoder_x(), board.encoder_y(), board.estop_asserted()};
-    const ActuatorCommand out = controller.control_tick(in);
-    board.set_drive(out.drive_x, out.drive_y);
-    board.set_valve(out.valve);
+bool run_control_tick(Board& board, Controller& controller) {
+  if (!board.take_tick()) {
+    return false;
   }
+  const SensorSample in = {board.encoder_x(), board.encoder_y(), board.estop_asserted()};
+  const ActuatorCommand out = controller.control_tick(in);
+  board.set_drive(out.drive_x, out.drive_y);
+  board.set_valve(out.valve);
+  return true;
+}
+
+// The protocol's share of a pass: one frame handled or sent at most, then start transmitting.
+template <typename Board, typename Controller>
+void run_protocol(Board& board, Controller& controller) {
   controller.service();
   if (!board.tx().empty()) {
     board.kick_tx();
   }
+}
+
+// One pass of the main loop: a control tick when one is due, then the protocol.
+template <typename Board, typename Controller>
+void run_once(Board& board, Controller& controller) {
+  run_control_tick(board, controller);
+  run_protocol(board, controller);
 }
 
 }  // namespace core

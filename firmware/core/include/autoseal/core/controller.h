@@ -32,11 +32,26 @@ struct CodeDone {
 };
 using CodeDoneObserver = void (*)(void* context, const CodeDone& done);
 
+// What a reset that keeps RAM (watchdog, reset pin, an injected reset) carries into the next
+// boot: the session and how far its codes had run, reported in HELLO so the host knows exactly
+// where a job stopped. The board keeps it where the C runtime does not clear it (.noinit on the
+// AVR); `check` tells it from power-on garbage.
+struct ResetCarry {
+  uint32_t session_id;
+  uint32_t done_index;
+  uint32_t check;
+};
+
 class Controller {
  public:
   Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config);
 
-  // Power-on or reset: motors off, IDLE, queue empty, HELLO queued for sending.
+  // Where the reset carry lives; by default inside this object, which suits a simulated board
+  // whose Controller outlives its resets. Call before boot().
+  void use_reset_carry(ResetCarry* carry) { carry_ = carry; }
+
+  // Power-on or reset: motors off, IDLE, queue empty, HELLO queued for sending. The previous
+  // session's progress is taken from the reset carry unless the cause is power-on or brown-out.
   void boot(uint32_t session_id, ResetCause cause);
 
   // The fixed-rate loop: safety checks, reference, servo. Returns what the motors and valve get.
@@ -101,6 +116,10 @@ class Controller {
   SerialTx& tx_;
   ControllerConfig config_;
   uint16_t counts_per_step_;
+  // The config's times in control ticks, computed once (a division costs ~600 AVR cycles).
+  uint32_t stall_limit_ticks_;
+  uint32_t link_timeout_ticks_;
+  uint32_t corrupt_nak_interval_ticks_;
 
   FrameDecoder decoder_;
   CodeQueue queue_;
@@ -145,6 +164,13 @@ class Controller {
   bool hello_pending_ = false;
   bool status_pending_ = false;
   LinkCounters link_ = {};
+
+  // Reset carry.
+  void save_carry();
+  ResetCarry own_carry_ = {0, 0, 0};
+  ResetCarry* carry_ = &own_carry_;
+  uint32_t previous_session_id_ = 0;
+  uint32_t previous_done_index_ = 0;
 };
 
 }  // namespace core
