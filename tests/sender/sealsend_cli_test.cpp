@@ -309,14 +309,14 @@ TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwi
   const uint32_t acked = summary.value("acked_index", 0u);
   EXPECT_TRUE(contains(first.err, "reset")) << first.err;
   EXPECT_TRUE(contains(first.err, "--resume-from " + std::to_string(reported))) << first.err;
-  // What really ran before the reset: the trace (on the robot, the user sees where the bead ends).
-  // sealsend never claims more than ran, and names the codes that may have run.
+  // The reset came when code 300 was due: codes 0..299 ran. The rebooted controller's HELLO
+  // says so, and sealsend reports exactly that; the user resumes where it says.
   std::this_thread::sleep_for(milliseconds(300));
   const uint32_t truth = 300;
-  EXPECT_LE(reported, truth);
+  EXPECT_EQ(reported, truth);
   EXPECT_GE(acked, truth);
   const SendResult second = run_sealsend(
-      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(truth), dir.file("job.txt")},
+      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(reported), dir.file("job.txt")},
       seconds(60));
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();

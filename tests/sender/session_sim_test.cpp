@@ -112,22 +112,65 @@ TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
   const auto truth = static_cast<uint32_t>(sim.executed.size());
   ASSERT_GE(truth, kResetAfter);
   const uint32_t reported = first.outcome().done_index;
-  // Never claims a code that did not run; at most a heartbeat's worth of codes behind; and the
-  // codes that may have run are named.
-  EXPECT_LE(reported, truth);
-  EXPECT_GE(reported + 4, truth);
-  EXPECT_GE(first.outcome().acked_index, truth);
+  // The rebooted controller's HELLO names the old session's progress: the index is exact.
+  EXPECT_TRUE(first.outcome().done_index_exact);
+  EXPECT_EQ(reported, truth);
   EXPECT_NE(first.outcome().message.find("--resume-from " + std::to_string(reported)), std::string::npos);
   EXPECT_TRUE(first.outcome().new_session_id.has_value());
   // Nothing moves after the reset, however long we wait.
   sim.idle(2000);
   ASSERT_EQ(sim.executed.size(), truth);
 
-  // The user puts the robot back at the start of the next code and resumes from there.
-  StreamSession second(Job{codes, truth, 1.25}, options_with_seq(90), sim, obs);
+  // The user puts the robot back at the start of the next code and resumes where sealsend said.
+  StreamSession second(Job{codes, reported, 1.25}, options_with_seq(90), sim, obs);
   sim.run(second, 120'000);
   ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message;
   expect_exactly_once(sim.executed, codes);
+}
+
+// Runs a 400-code job and resets the controller once code 149 is done; `hello_lost` drops what
+// the controller sends for 30 ms after the reset (its boot HELLO among it).
+Outcome run_into_reset(SimHarness& sim, ResetCause cause, bool hello_lost) {
+  const auto codes = make_codes(400, 7);
+  bool reset_due = false;
+  uint64_t cut_until = 0;
+  sim.on_code_done = [&](const core::CodeDone& d) {
+    if (d.index + 1 == 150) reset_due = true;
+  };
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(11), sim, obs);
+  sim.run(s, 120'000, [&](uint64_t ms) {
+    if (reset_due) {
+      reset_due = false;
+      sim.machine().reset(cause);
+      if (hello_lost) {
+        sim.to_host.cut = true;
+        cut_until = ms + 30;
+      }
+    }
+    if (sim.to_host.cut && ms >= cut_until) sim.to_host.cut = false;
+  });
+  EXPECT_TRUE(s.finished());
+  return s.outcome();
+}
+
+TEST(SessionSim, ResetWhoseHelloIsLostIsStillReportedExactly) {
+  SimHarness sim(8);
+  const Outcome outcome = run_into_reset(sim, ResetCause::kSimulated, true);
+  ASSERT_EQ(outcome.code, ExitCode::kControllerReset) << outcome.message;
+  EXPECT_TRUE(outcome.done_index_exact) << "CONNECT fetched the HELLO again: " << outcome.message;
+  EXPECT_EQ(outcome.done_index, sim.executed.size());
+}
+
+TEST(SessionSim, PowerCycleMidJobReportsTheRangeItKnows) {
+  SimHarness sim(9);
+  const Outcome outcome = run_into_reset(sim, ResetCause::kPowerOn, false);
+  ASSERT_EQ(outcome.code, ExitCode::kControllerReset) << outcome.message;
+  // RAM did not survive: nothing exact to report, so never more than is known to have run.
+  EXPECT_FALSE(outcome.done_index_exact);
+  EXPECT_LE(outcome.done_index, sim.executed.size());
+  EXPECT_GE(outcome.acked_index, sim.executed.size());
+  EXPECT_NE(outcome.message.find("may have run"), std::string::npos) << outcome.message;
 }
 
 TEST(SessionSim, AbortSendsAbortAndConfirmsMotorsOff) {

@@ -250,11 +250,23 @@ bool StreamSession::same_session(uint32_t session_id, TimePoint now) {
   if (session_id_ == 0) return false;  // nothing is known before HELLO
   if (session_id == session_id_) return true;
   if (start_sent_) {
-    controller_reset(session_id, format("a frame carried session id 0x%08X instead of 0x%08X",
-                                        session_id, session_id_),
-                     now);
+    suspect_reset(session_id, format("a frame carried session id 0x%08X instead of 0x%08X",
+                                     session_id, session_id_),
+                  now);
   }
   return false;  // before START the HELLO that follows a reboot restarts the handshake
+}
+
+void StreamSession::suspect_reset(uint32_t new_session, const std::string& how, TimePoint now) {
+  if (reset_pending_) return;
+  // The rebooted controller's HELLO (lost, or still to come) names how far the old session got;
+  // ask for it, and stop sending anything else meanwhile.
+  reset_pending_ = true;
+  reset_session_ = new_session;
+  reset_how_ = how;
+  reset_deadline_ = now + options_.timing.reset_hello_wait;
+  command_.active = false;
+  send_message(ConnectMsg{}, now);
 }
 
 void StreamSession::on_hello_msg(const HelloMsg& hello, TimePoint now) {
@@ -262,10 +274,13 @@ void StreamSession::on_hello_msg(const HelloMsg& hello, TimePoint now) {
     return;  // the answer to a repeated CONNECT
   }
   if (start_sent_) {
+    std::optional<uint32_t> exact;
+    if (hello.previous_session_id == session_id_) exact = hello.previous_done_index;
     controller_reset(hello.session_id,
-                     format("an unsolicited HELLO, session 0x%08X, reset cause %s",
-                            hello.session_id, reset_cause_name(hello.reset_cause)),
-                     now);
+                     reset_pending_ ? reset_how_
+                                    : format("an unsolicited HELLO, session 0x%08X, reset cause %s",
+                                             hello.session_id, reset_cause_name(hello.reset_cause)),
+                     exact, now);
     return;
   }
   const bool again = session_id_ != 0;
@@ -803,6 +818,15 @@ void StreamSession::begin(TimePoint now) {
 
 void StreamSession::service(TimePoint now) {
   if (phase_ == Phase::kNotStarted || phase_ == Phase::kFinished) return;
+  if (reset_pending_) {
+    if (now >= reset_deadline_) {
+      controller_reset(reset_session_,
+                       reset_how_ + "; no HELLO from the new session within " +
+                           format("%.1f s", seconds_of(options_.timing.reset_hello_wait)),
+                       std::nullopt, now);
+    }
+    return;
+  }
   if (phase_ == Phase::kConnecting) {
     if (now >= connect_deadline_) {
       finish(ExitCode::kPortError,
@@ -897,6 +921,7 @@ TimePoint StreamSession::heartbeat_deadline() const {
 
 TimePoint StreamSession::next_deadline() const {
   TimePoint t = TimePoint::max();
+  if (reset_pending_ && phase_ != Phase::kFinished) return reset_deadline_;
   switch (phase_) {
     case Phase::kNotStarted:
     case Phase::kFinished:
@@ -985,14 +1010,19 @@ void StreamSession::start_abort(ExitCode code, const std::string& message, TimeP
 }
 
 void StreamSession::controller_reset(uint32_t new_session, const std::string& how,
-                                     TimePoint now) {
+                                     std::optional<uint32_t> exact_done, TimePoint now) {
+  reset_pending_ = false;
   outcome_.new_session_id = new_session;
   outcome_.motors_off_confirmed = false;
   std::string text = format(
       "the controller reset during the job (%s): it lost its queue and its position, its motors "
       "are off. ",
       how.c_str());
-  if (acked_next_ > done_) {
+  if (exact_done && *exact_done >= done_ && *exact_done <= end_) {
+    done_ = *exact_done;
+    outcome_.done_index_exact = true;
+    text += format("Its restart report says codes below %u were executed. ", done_);
+  } else if (acked_next_ > done_) {
     text += format("Codes below %u are known executed; codes %u..%u had reached it and may "
                    "have run before the reset. ",
                    done_, done_, acked_next_ - 1);

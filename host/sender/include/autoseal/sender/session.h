@@ -59,6 +59,7 @@ struct SessionTiming {
   Duration prejob_command_timeout = std::chrono::milliseconds(10000);
   Duration abort_timeout = std::chrono::milliseconds(2000);        // ABORT never confirmed
   Duration final_status_timeout = std::chrono::milliseconds(500);  // STATUS after the last code
+  Duration reset_hello_wait = std::chrono::milliseconds(1000);  // for the HELLO after a reset
   Duration initial_rto = std::chrono::milliseconds(250);
   Duration min_rto = std::chrono::milliseconds(50);
   Duration max_rto = std::chrono::milliseconds(1000);
@@ -131,6 +132,7 @@ struct Outcome {
   ExitCode code = ExitCode::kDone;
   std::string message;           // one or more lines a user can act on
   uint32_t done_index = 0;       // every code below it is known executed
+  bool done_index_exact = false; // after a reset: done_index is what the controller reported
   uint32_t acked_index = 0;      // codes below it had reached the controller
   bool job_started = false;      // START was acknowledged
   bool motors_off_confirmed = false;
@@ -247,7 +249,9 @@ class StreamSession {
   void enter_finishing(TimePoint now);
   void decide_finished_job(TimePoint now);
   void start_abort(ExitCode code, const std::string& message, TimePoint now);
-  void controller_reset(uint32_t new_session, const std::string& how, TimePoint now);
+  void suspect_reset(uint32_t new_session, const std::string& how, TimePoint now);
+  void controller_reset(uint32_t new_session, const std::string& how,
+                        std::optional<uint32_t> exact_done, TimePoint now);
   void fault(FaultCode fault, const std::string& context, TimePoint now);
   void finish(ExitCode code, const std::string& message, TimePoint now);
   void report_progress();
@@ -280,6 +284,12 @@ class StreamSession {
   TimePoint finish_deadline_{};
 
   bool start_sent_ = false;
+  // A frame from another session arrived mid-job: waiting for the new session's HELLO, which
+  // says how far the old one got.
+  bool reset_pending_ = false;
+  TimePoint reset_deadline_{};
+  uint32_t reset_session_ = 0;
+  std::string reset_how_;
   bool job_started_ = false;
   uint32_t frame_codes_ = 1;   // codes per CODES frame now
   uint32_t max_frame_codes_ = 1;  // the most HELLO and the queue allow
