@@ -49,7 +49,6 @@ class HostMachine final : public Machine {
   bool hang_main_loop() override { return false; }
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override { return m_.host_read(); }
-  bool tx_drained() const override { return m_.tx_drained(); }
   uint32_t rx_overruns() const override { return m_.rx_overruns(); }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {

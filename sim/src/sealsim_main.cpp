@@ -2,7 +2,6 @@
 // real sender talks to it unchanged. First stdout line: the pty's slave path.
 #include <fcntl.h>
 #include <poll.h>
-#include <sys/ioctl.h>
 #include <signal.h>
 #include <termios.h>
 #include <unistd.h>
@@ -87,10 +86,17 @@ class Pty {
   Pty& operator=(const Pty&) = delete;
   int fd() const { return master_; }
   const std::string& slave_path() const { return slave_path_; }
-  // Bytes written to the master that the host has not read yet (the slave's input queue).
-  int unread_by_host() const {
-    int n = 0;
-    return ioctl(slave_, FIONREAD, &n) == 0 ? n : 0;
+  // Lets go of sealsim's own slave descriptor, so that host_closed() can tell when the host has
+  // closed the port too.
+  void release_slave() {
+    if (slave_ >= 0) close(slave_);
+    slave_ = -1;
+  }
+  // After release_slave(): no one has the slave open any more (the master sees a hang-up).
+  bool host_closed() const {
+    if (slave_ >= 0) return false;
+    pollfd p{master_, POLLIN, 0};
+    return poll(&p, 1, 0) > 0 && (p.revents & POLLHUP) != 0;
   }
 
  private:
@@ -274,13 +280,15 @@ int run(const Options& opt) {
 
   int exit_code = 0;
   bool finished = false;
-  // After the job ends (--exit-after-job), keep serving until everything the controller said has
-  // left its UART, sealsim's queue and the pty, and the line has been quiet for 100 ms of wall
-  // time (the host's last command gets its ACK); at most 3 s of wall time.
+  // After the job ends (--exit-after-job), keep serving until the host has closed the port (so
+  // its last STATUS, and the reply to any command it retries, reach it), at most 5 s of wall time.
+  // Closing the pty any earlier loses what the host has not read yet.
   std::optional<Clock::time_point> finishing_since;
-  Clock::time_point last_traffic = Clock::now();
   const auto finish = [&] {
-    if (!finishing_since) finishing_since = Clock::now();
+    if (!finishing_since) {
+      finishing_since = Clock::now();
+      pty.release_slave();
+    }
   };
   ControllerState previous = machine->view().state;
   uint32_t session = machine->view().session_id;
@@ -298,7 +306,6 @@ int run(const Options& opt) {
     for (;;) {
       const ssize_t n = read(pty.fd(), buffer, sizeof buffer);
       if (n <= 0) break;
-      last_traffic = now;
       rx_faults.process(buffer, static_cast<size_t>(n), inbound);
     }
     if (!finishing_since) rx_faults.tick(wall_dt, inbound);
@@ -308,7 +315,6 @@ int run(const Options& opt) {
     machine->step();
 
     const std::vector<uint8_t> bytes = machine->host_read();
-    if (!bytes.empty()) last_traffic = now;
     tx_faults.process(bytes.data(), bytes.size(), pending_out);
     if (!finishing_since) tx_faults.tick(wall_dt, pending_out);
     while (!pending_out.empty()) {
@@ -376,9 +382,7 @@ int run(const Options& opt) {
       previous = v.state;
     }
     if (finishing_since) {
-      const bool drained = machine->tx_drained() && pending_out.empty() && pty.unread_by_host() == 0;
-      const bool quiet = now - last_traffic >= std::chrono::milliseconds(100);
-      if ((drained && quiet) || now - *finishing_since >= std::chrono::seconds(3)) finished = true;
+      if (pty.host_closed() || now - *finishing_since >= std::chrono::seconds(5)) finished = true;
     }
     if (reset_due || hang_due) {
       if (reset_due) {
@@ -503,8 +507,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--exit-after-job", opt.exit_after_job,
-               "Exit 0 when a job completes, 1 on a fault, once the last replies have reached the "
-               "host");
+               "Exit 0 when a job completes, 1 on a fault, once the host has closed the port (at "
+               "most 5 s later), so its last replies reach it");
   app.add_option("--seed", opt.seed, "Seed for session ids and fault injection (0: random)");
   add_fault_options(app, "rx", "to the controller", opt.rx);
   add_fault_options(app, "tx", "to the host", opt.tx);

@@ -171,6 +171,40 @@ SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args, milli
   return r;
 }
 
+// sealsim --firmware's own errors: one line naming the problem, exit 2, in bounded time.
+struct SimRun {
+  std::optional<int> code;
+  std::string err;
+};
+SimRun run_sealsim(const TempDir& dir, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {kSealsim};
+  argv.insert(argv.end(), args.begin(), args.end());
+  Child child(argv, dir.file("sim_cli.out"), dir.file("sim_cli.err"));
+  SimRun r;
+  r.code = child.wait(seconds(10));
+  r.err = child.errors();
+  return r;
+}
+
+TEST(HilSealsim, FirmwareOptionErrorsAreClear) {
+  TempDir dir;
+  SimRun r = run_sealsim(dir, {"--firmware", dir.file("nope.elf")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "nope.elf: no such file")) << r.err;
+  std::ofstream(dir.file("text.elf")) << "not an image\n";
+  r = run_sealsim(dir, {"--firmware", dir.file("text.elf")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "not a sealfw image")) << r.err;
+  std::ofstream(dir.file("c.cfg")) << "motor.supply_v = 24\ncontroller.kp_q8 = 100\n";
+  r = run_sealsim(dir, {"--firmware", kImage, "--config", dir.file("c.cfg")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "compiled into the image")) << r.err;
+  EXPECT_TRUE(contains(r.err, "c.cfg:2: controller.kp_q8")) << r.err;
+  r = run_sealsim(dir, {"--hang-at-index", "5"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--hang-at-index needs --firmware")) << r.err;
+}
+
 TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), kFaultJobCodes, 42);

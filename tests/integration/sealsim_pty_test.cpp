@@ -302,6 +302,28 @@ TEST(SealsimPty, ControllerResetMidJobIsSeenAndTheJobResumes) {
   EXPECT_EQ(second.back(), codes.size() - 1);
 }
 
+// Garbage bursts are per wall-clock second: at --speed 50 a rate of 20/s gives about 20 bursts in
+// one second of wall time (per simulated second it would be about 1000).
+TEST(SealsimPty, GarbageBurstRateIsPerWallClockSecond) {
+  SealsimProcess sim({"--speed", "50", "--seed", "3", "--tx-garbage-rate", "20", "--rx-garbage-rate", "20"});
+  ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
+  const auto start = Clock::now();
+  usleep(1'000'000);
+  sim.terminate();
+  ASSERT_EQ(sim.wait_exit(std::chrono::seconds(10)), 0);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  for (const char* side : {"injected to host:       ", "injected to controller: "}) {
+    const std::string& out = sim.output();
+    const size_t line = out.find(side);
+    ASSERT_NE(line, std::string::npos) << out;
+    const size_t at = out.find("bursts ", line);
+    ASSERT_NE(at, std::string::npos) << out;
+    const int bursts = std::stoi(out.substr(at + 7));
+    EXPECT_GE(bursts, 5) << side << "in " << wall_s << " s wall";
+    EXPECT_LE(bursts, static_cast<int>(20 * wall_s * 3 + 10)) << side << "in " << wall_s << " s wall";
+  }
+}
+
 TEST(SealsimPty, CleanExitOnSigterm) {
   const std::string link = temp_path("term.pty");
   SealsimProcess sim({"--speed", "5", "--link", link});

@@ -11,9 +11,6 @@ namespace autoseal::sim {
 
 namespace {
 
-// The UART has been silent this long: the image's TX ring is empty (it sends back to back).
-constexpr uint64_t kTxQuietCycles = 16000 * 5;  // 5 ms
-
 class FirmwareMachine final : public Machine {
  public:
   FirmwareMachine(const std::string& elf, const PlantParams& plant, uint32_t baud)
@@ -37,7 +34,6 @@ class FirmwareMachine final : public Machine {
     monitor_.feed(bytes.data(), bytes.size());
     return bytes;
   }
-  bool tx_drained() const override { return m_.cycles() - m_.last_uart_out_cycle() >= kTxQuietCycles; }
   uint32_t rx_overruns() const override { return 0; }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {

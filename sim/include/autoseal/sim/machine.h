@@ -66,8 +66,6 @@ class Machine {
 
   virtual void host_write(const uint8_t* data, size_t size) = 0;
   virtual std::vector<uint8_t> host_read() = 0;
-  // Nothing left inside the controller's transmit path (its ring and the emulated wire).
-  virtual bool tx_drained() const = 0;
   virtual uint32_t rx_overruns() const = 0;
 
   virtual void set_estop(bool asserted) = 0;

@@ -43,8 +43,6 @@ class SimMachine {
   uint64_t elapsed_ms() const { return elapsed_ms_; }
   double time_s() const { return static_cast<double>(elapsed_ms_) / 1000.0; }
   uint32_t rx_overruns() const { return rx_overruns_; }
-  // Nothing left in the controller's TX ring nor on the emulated wire to the host.
-  bool tx_drained() const { return tx_.empty() && to_host_.empty(); }
   core::ActuatorCommand last_command() const { return last_command_; }
 
  private:
