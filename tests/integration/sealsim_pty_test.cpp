@@ -246,9 +246,11 @@ TEST(SealsimPty, SurvivesInjectedLinkFaults) {
   const std::string trace = temp_path("faults.csv");
   const std::string link = temp_path("faults.pty");
   auto args = base_args(trace, link);
+  // Garbage bursts are per wall-clock second: 10/s at --speed 20 is the 0.5 per simulated second
+  // this test was written with.
   args.insert(args.end(), {"--rx-corrupt", "0.002", "--rx-drop", "0.002", "--rx-duplicate", "0.002",
-                           "--rx-garbage-rate", "0.5", "--tx-corrupt", "0.002", "--tx-drop", "0.002",
-                           "--tx-duplicate", "0.002", "--tx-garbage-rate", "0.5"});
+                           "--rx-garbage-rate", "10", "--tx-corrupt", "0.002", "--tx-drop", "0.002",
+                           "--tx-duplicate", "0.002", "--tx-garbage-rate", "10"});
   SealsimProcess sim(args);
   ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
   const auto codes = autoseal::sim::closed_contour(320);
@@ -257,7 +259,10 @@ TEST(SealsimPty, SurvivesInjectedLinkFaults) {
   ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
   ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
   // The faults really happened, and were recovered from.
-  EXPECT_EQ(sim.output().find("injected to controller: corrupted 0,"), std::string::npos) << sim.output();
+  // (Some ~1000 bytes go to the controller: at 0.002 per byte any one kind may by chance be 0.)
+  EXPECT_EQ(sim.output().find("injected to controller: corrupted 0, dropped 0, duplicated 0, bursts 0"),
+            std::string::npos)
+      << sim.output();
   EXPECT_GT(job.stats.retransmits + job.stats.naks + job.stats.corrupt_replies, 0u);
 
   std::string header;
