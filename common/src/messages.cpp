@@ -139,15 +139,20 @@ bool is_valid(const CodesMsg& m) {
   if (m.first_index > UINT32_MAX - m.count) {
     return false;
   }
-  for (uint8_t i = 0; i < m.count; ++i) {
-    const uint8_t byte = m.packed[i / 2];
-    const uint8_t value = (i % 2 == 0) ? static_cast<uint8_t>(byte >> 4)
-                                       : static_cast<uint8_t>(byte & 0x0F);
-    if (!is_direction_code(value)) {
+  // A byte at a time (two codes): this runs for every CODES frame on the AVR.
+  const uint8_t full_bytes = static_cast<uint8_t>(m.count / 2);
+  for (uint8_t i = 0; i < full_bytes; ++i) {
+    const uint8_t byte = m.packed[i];
+    if (!is_direction_code(static_cast<uint8_t>(byte >> 4)) ||
+        !is_direction_code(static_cast<uint8_t>(byte & 0x0F))) {
       return false;
     }
   }
-  return m.count % 2 == 0 || (m.packed[m.count / 2] & 0x0F) == 0;
+  if (m.count % 2 == 0) {
+    return true;
+  }
+  const uint8_t last = m.packed[full_bytes];
+  return is_direction_code(static_cast<uint8_t>(last >> 4)) && (last & 0x0F) == 0;
 }
 
 bool is_valid(const HelloMsg& m) {

@@ -4,6 +4,10 @@
 
 namespace autoseal::sim {
 
+namespace {
+constexpr int kProtocolPassesPerPeriod = 16;
+}
+
 // The Board of core/board.h for the simulated machine.
 struct SimMachine::Board {
   SimMachine& m;
@@ -77,7 +81,12 @@ void SimMachine::move_wire_bytes() {
 void SimMachine::step() {
   Board board{*this};
   move_wire_bytes();
-  core::run_once(board, controller_);
+  core::run_control_tick(board, controller_);
+  // The ATmega2560 goes round its main loop tens of times in a control period, and each pass
+  // handles or sends at most one frame; so does this one, a bounded number of times.
+  for (int pass = 0; pass < kProtocolPassesPerPeriod; ++pass) {
+    core::run_protocol(board, controller_);
+  }
   plant_.advance(core::kControlPeriodUs * 1e-6);
   ++elapsed_ms_;
 }

@@ -90,6 +90,7 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   link_ = {};
   hello_pending_ = true;
   status_pending_ = false;
+  ack_pending_ = false;
   save_carry();
 }
 
@@ -105,6 +106,12 @@ void Controller::save_carry() {
 void Controller::service() {
   // At most one frame sent or one received frame handled per call, so a main-loop pass stays
   // well inside one control period on the AVR and the next tick is never late.
+  if (ack_pending_) {
+    if (tx_.free_space() < kMaxReplyWireSize) return;  // it must go before any later reply
+    ack_pending_ = false;
+    send_ack(ack_pending_seq_);
+    return;
+  }
   if (hello_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
     hello_pending_ = false;
     send_hello();
@@ -293,10 +300,12 @@ void Controller::handle_codes(uint8_t seq) {
     return;
   }
   if (codes.first_index < next) count(&link_.duplicates);
-  for (uint32_t i = next - codes.first_index; i < codes.count && queue_.free_space() != 0; ++i) {
-    queue_.push(codes.code_at(static_cast<uint8_t>(i)));
-  }
-  send_ack(seq);
+  const uint16_t skip = static_cast<uint16_t>(next - codes.first_index);
+  queue_.push_packed(codes.packed, skip, static_cast<uint16_t>(codes.count - skip));
+  // The ACK goes out in the next pass: queueing and answering in one would make the longest
+  // main-loop pass on the AVR.
+  ack_pending_ = true;
+  ack_pending_seq_ = seq;
 }
 
 template <typename Message>

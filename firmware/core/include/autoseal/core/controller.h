@@ -162,6 +162,8 @@ class Controller {
   uint32_t last_corrupt_nak_tick_ = 0;
   bool corrupt_nak_sent_ = false;
   bool hello_pending_ = false;
+  bool ack_pending_ = false;  // a CODES frame was queued; its ACK goes out next pass
+  uint8_t ack_pending_seq_ = 0;
   bool status_pending_ = false;
   LinkCounters link_ = {};
 
