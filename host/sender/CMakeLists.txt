@@ -5,6 +5,7 @@ add_library(autoseal_sender STATIC
   src/exit_code.cpp
   src/rtt_estimator.cpp
   src/session.cpp
+  src/text_format.cpp
 )
 target_include_directories(autoseal_sender PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(autoseal_sender PUBLIC autoseal_common)

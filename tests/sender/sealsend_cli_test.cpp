@@ -277,7 +277,7 @@ TEST(SealsendSim, TenThousandCodesExactlyOnceWithFaultsInBothDirections) {
   Sealsim sim(dir, {"--speed", "50", "--seed", "42", "--trace", dir.file("trace.csv"),
                     "--rx-corrupt", "1e-3", "--tx-corrupt", "1e-3", "--rx-drop", "0.01",
                     "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
-                    "--rx-garbage-rate", "0.05", "--tx-garbage-rate", "0.05"});
+                    "--rx-garbage-rate", "2.5", "--tx-garbage-rate", "2.5"});  // per wall-clock second
   const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(240));
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;

@@ -6,20 +6,15 @@
 #include <cstdarg>
 #include <string>
 
+#include "autoseal/sender/text_format.h"
+
 namespace autoseal::sealsend {
 
 namespace {
 
 using sender::Clock;
 
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buffer[1024];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buffer, sizeof buffer, fmt, args);
-  va_end(args);
-  return buffer;
-}
+using sender::format;
 
 double ms_of(sender::Duration d) { return static_cast<double>(d.count()) / 1000.0; }
 

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "autoseal/sender/text_format.h"
+
 namespace autoseal::sender {
 
 namespace {
@@ -14,14 +16,6 @@ namespace {
 using std::chrono::duration_cast;
 using std::chrono::milliseconds;
 
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buffer[768];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buffer, sizeof buffer, fmt, args);
-  va_end(args);
-  return buffer;
-}
 
 double seconds_of(Duration d) { return static_cast<double>(d.count()) / 1e6; }
 
