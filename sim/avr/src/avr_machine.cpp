@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -95,6 +96,8 @@ struct AvrMachine::Irqs {
   // directions, where the e-stop input lives) unless the pin is marked as externally driven.
   uint8_t external_mask[16] = {};
   uint8_t external_value[16] = {};
+  // What elf_read_firmware allocated (flash image, symbols); ours to free, after the core is gone.
+  elf_firmware_t firmware{};
 };
 
 namespace {
@@ -140,8 +143,7 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
   heap_start_ = static_cast<uint16_t>(elf_symbol(elf_path, "__heap_start", &found) & 0xFFFF);
   if (!found) heap_start_ = 0;
 
-  elf_firmware_t firmware;
-  std::memset(&firmware, 0, sizeof firmware);
+  elf_firmware_t& firmware = irqs_->firmware;
   // simavr's loader prints progress on stdout, where sealsim's first line must be the pty path.
   std::fflush(stdout);
   const int saved_stdout = ::dup(STDOUT_FILENO);
@@ -202,6 +204,13 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
 
 AvrMachine::~AvrMachine() {
   if (avr_ != nullptr) avr_terminate(avr_);
+  elf_firmware_t& firmware = irqs_->firmware;
+  std::free(firmware.flash);
+  std::free(firmware.eeprom);
+  std::free(firmware.fuse);
+  std::free(firmware.lockbits);
+  for (uint32_t i = 0; i < firmware.symbolcount; ++i) std::free(firmware.symbol[i]);
+  std::free(firmware.symbol);
 }
 
 uint64_t AvrMachine::cycles() const { return avr_->cycle; }
