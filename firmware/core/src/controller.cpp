@@ -156,8 +156,7 @@ void Controller::handle_frame(FrameStatus status) {
   }
   switch (static_cast<MessageType>(type)) {
     case MessageType::kConnect: {
-      ConnectMsg m;
-      const DecodeResult r = decode_message(decoder_, &m);
+      const DecodeResult r = empty_body_result();
       if (r == DecodeResult::kOk) {
         send_hello();
       } else {
@@ -166,8 +165,7 @@ void Controller::handle_frame(FrameStatus status) {
       return;
     }
     case MessageType::kGetStatus: {
-      GetStatusMsg m;
-      const DecodeResult r = decode_message(decoder_, &m);
+      const DecodeResult r = empty_body_result();
       if (r == DecodeResult::kOk) {
         send_status();
       } else {
@@ -176,8 +174,7 @@ void Controller::handle_frame(FrameStatus status) {
       return;
     }
     case MessageType::kHeartbeat: {
-      HeartbeatMsg m;
-      const DecodeResult r = decode_message(decoder_, &m);
+      const DecodeResult r = empty_body_result();
       if (r == DecodeResult::kOk) {
         send_ack(seq);
       } else {
@@ -194,16 +191,22 @@ void Controller::handle_frame(FrameStatus status) {
   }
 }
 
+// CONNECT, GET_STATUS, HEARTBEAT, PAUSE, RESUME, ABORT and CLEAR_FAULT have no body (messages.h);
+// one check for all, rather than a decoder instance per type in the firmware's flash.
+DecodeResult Controller::empty_body_result() const {
+  return decoder_.body_size() == 0 ? DecodeResult::kOk : DecodeResult::kBadLength;
+}
+
 void Controller::handle_command(uint8_t type, uint8_t seq) {
   // Length and fields first: a malformed retransmission is refused, not taken for a duplicate.
   DecodeResult r = DecodeResult::kOk;
   StartMsg start = {};
   switch (static_cast<MessageType>(type)) {
     case MessageType::kStart: r = decode_message(decoder_, &start); break;
-    case MessageType::kPause: { PauseMsg m; r = decode_message(decoder_, &m); break; }
-    case MessageType::kResume: { ResumeMsg m; r = decode_message(decoder_, &m); break; }
-    case MessageType::kAbort: { AbortMsg m; r = decode_message(decoder_, &m); break; }
-    case MessageType::kClearFault: { ClearFaultMsg m; r = decode_message(decoder_, &m); break; }
+    case MessageType::kPause:
+    case MessageType::kResume:
+    case MessageType::kAbort:
+    case MessageType::kClearFault: r = empty_body_result(); break;
     default: break;
   }
   if (r != DecodeResult::kOk) {

@@ -93,6 +93,7 @@ class Controller {
  private:
   void handle_frame(FrameStatus status);
   void handle_command(uint8_t type, uint8_t seq);
+  DecodeResult empty_body_result() const;
   bool execute_command(uint8_t type, NakReason* reason);
   void handle_codes(uint8_t seq);
 
