@@ -28,7 +28,7 @@ const autoseal::core::ControllerConfig kConfig{};
 autoseal::core::Controller g_controller(g_board.rx(), g_board.tx(), kConfig);
 
 // Little-endian; shifts by a constant, as a shift by a variable is a bit-by-bit loop on the AVR.
-void probe_put(size_t at, uint32_t value, uint8_t bytes) {
+__attribute__((noinline)) void probe_put(size_t at, uint32_t value, uint8_t bytes) {
   for (uint8_t i = 0; i < bytes; ++i) {
     sealfw_probe[at + i] = static_cast<uint8_t>(value);
     value >>= 8;

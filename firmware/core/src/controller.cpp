@@ -313,8 +313,17 @@ void Controller::handle_codes(uint8_t seq) {
 
 template <typename Message>
 void Controller::send(const Message& message) {
+  // Only the body is per message type; framing and queueing are shared (flash on the AVR).
+  uint8_t body[kMaxBodySize];
+  ByteWriter writer(body, sizeof body);
+  write_body(message, writer);
+  const bool valid = writer.ok() && is_valid(message);
+  send_frame(static_cast<uint8_t>(Message::kType), body, valid ? writer.size() : 0, valid);
+}
+
+void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
   uint8_t wire[kMaxWireFrameSize];
-  const size_t n = encode_message(message, tx_seq_, wire, sizeof wire);
+  const size_t n = valid ? encode_frame(type, tx_seq_, body, body_size, wire, sizeof wire) : 0;
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
   if (n == 0 || n + 1 > tx_.free_space()) {
     // An unencodable reply or a full ring is a firmware bug: every caller checked for room.

@@ -112,6 +112,7 @@ class Controller {
   void send_hello();
   template <typename Message>
   void send(const Message& message);
+  void send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid);
 
   SerialRx& rx_;
   SerialTx& tx_;
