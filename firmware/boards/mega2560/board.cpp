@@ -84,9 +84,8 @@ static_assert(kMotorXEnable.port == 'H' && kMotorXEnable.bit == 3, "ENA must be 
 static_assert(kMotorYEnable.port == 'H' && kMotorYEnable.bit == 4, "ENB must be OC4B (PH4)");
 static_assert(kEncoderXA.port == 'E' && kEncoderXB.port == 'E', "X encoder on INT4/INT5");
 static_assert(kEncoderYA.port == 'D' && kEncoderYB.port == 'D', "Y encoder on INT2/INT3");
+static_assert(kEmergencyStop.port == 'D' && kEmergencyStop.bit == 0, "e-stop on INT0 (PD0)");
 
-core::SerialRx g_rx;
-core::SerialTx g_tx;
 // The ISRs count in 16 bits (cheap to save and add); the main loop widens them to 32 bits. It
 // reads far more often than 32768 edges can pass (a few seconds at full speed), so no wrap is lost.
 volatile int16_t g_edges_x;
@@ -99,9 +98,12 @@ uint8_t g_state_x;  // ISR-owned
 uint8_t g_state_y;
 volatile uint8_t g_tick_pending;
 volatile uint16_t g_missed_ticks;
-volatile uint16_t g_rx_dropped;  // ring full or UART overrun/framing error
+volatile uint16_t g_serial_rx_dropped;  // ring full or UART overrun/framing error
 
 }  // namespace
+
+core::SerialRx g_serial_rx;
+core::SerialTx g_serial_tx;
 
 }  // namespace mega2560
 }  // namespace autoseal
@@ -127,14 +129,14 @@ extern "C" void autoseal_save_reset_cause() {
 ISR(USART0_RX_vect) {
   const uint8_t status = UCSR0A;
   const uint8_t byte = UDR0;
-  if ((status & (_BV(FE0) | _BV(DOR0))) != 0 || !g_rx.push(byte)) {
-    g_rx_dropped = static_cast<uint16_t>(g_rx_dropped + 1);
+  if ((status & (_BV(FE0) | _BV(DOR0))) != 0 || !g_serial_rx.push(byte)) {
+    g_serial_rx_dropped = static_cast<uint16_t>(g_serial_rx_dropped + 1);
   }
 }
 
 ISR(USART0_UDRE_vect) {
   uint8_t byte;
-  if (g_tx.pop(&byte)) {
+  if (g_serial_tx.pop(&byte)) {
     UDR0 = byte;
   } else {
     UCSR0B = static_cast<uint8_t>(UCSR0B & ~_BV(UDRIE0));
@@ -164,6 +166,18 @@ ISR(INT3_vect) {
 }
 ISR(INT2_vect, ISR_ALIASOF(INT3_vect));
 
+// The one handler that does more than count or flag: safety. An e-stop press cuts both H-bridge
+// channels within a few cycles, wherever the main loop is; the core latches FAULT at its next
+// control period, and set_drive() keeps the motors off while the input stays low.
+ISR(INT0_vect) {
+  if ((PIN_PORT(kEmergencyStop)::in() & mask(kEmergencyStop)) == 0) {
+    TCCR4A = static_cast<uint8_t>(TCCR4A & ~(_BV(COM4A1) | _BV(COM4B1)));
+    PORTH = static_cast<uint8_t>(PORTH & ~(mask(kMotorXEnable) | mask(kMotorYEnable)));
+    PORTA = static_cast<uint8_t>(PORTA & ~(mask(kMotorXIn1) | mask(kMotorXIn2) | mask(kMotorYIn3) |
+                                           mask(kMotorYIn4)));
+  }
+}
+
 namespace autoseal {
 namespace mega2560 {
 
@@ -180,12 +194,12 @@ void Board::init() {
   // Encoders: inputs with pull-ups (open-collector encoders), any-edge interrupts INT2..INT5.
   write<PIN_PORT(kEncoderXA)>(static_cast<uint8_t>(mask(kEncoderXA) | mask(kEncoderXB)), true);
   write<PIN_PORT(kEncoderYA)>(static_cast<uint8_t>(mask(kEncoderYA) | mask(kEncoderYB)), true);
-  EICRA = _BV(ISC20) | _BV(ISC30);
+  EICRA = _BV(ISC00) | _BV(ISC20) | _BV(ISC30);  // any edge on INT0 (e-stop), INT2, INT3
   EICRB = _BV(ISC40) | _BV(ISC50);
   g_state_x = quadrature_state(PINE, kEncoderXA.bit, kEncoderXB.bit);
   g_state_y = quadrature_state(PIND, kEncoderYA.bit, kEncoderYB.bit);
-  EIFR = _BV(INTF2) | _BV(INTF3) | _BV(INTF4) | _BV(INTF5);
-  EIMSK = _BV(INT2) | _BV(INT3) | _BV(INT4) | _BV(INT5);
+  EIFR = _BV(INTF0) | _BV(INTF2) | _BV(INTF3) | _BV(INTF4) | _BV(INTF5);
+  EIMSK = _BV(INT0) | _BV(INT2) | _BV(INT3) | _BV(INT4) | _BV(INT5);
 
   // Timer4: fast PWM, TOP = ICR4 (mode 14), no prescaler: 25 kHz. Outputs connect on demand.
   TCCR4A = _BV(WGM41);
@@ -307,8 +321,17 @@ void drive_axis(int16_t drive, uint8_t forward_bit, uint8_t reverse_bit, volatil
 }  // namespace
 
 void Board::set_drive(int16_t x, int16_t y) {
-  drive_axis(x, mask(kMotorXIn1), mask(kMotorXIn2), OCR4A, _BV(COM4A1), mask(kMotorXEnable));
-  drive_axis(y, mask(kMotorYIn3), mask(kMotorYIn4), OCR4B, _BV(COM4B1), mask(kMotorYEnable));
+  // While the e-stop is pressed nothing turns a motor on, even a control period that sampled the
+  // input just before the press. Atomic against the e-stop interrupt, so its cut cannot be undone
+  // by a read-modify-write of TCCR4A or PORTH half way through.
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    if (estop_asserted()) {
+      x = 0;
+      y = 0;
+    }
+    drive_axis(x, mask(kMotorXIn1), mask(kMotorXIn2), OCR4A, _BV(COM4A1), mask(kMotorXEnable));
+    drive_axis(y, mask(kMotorYIn3), mask(kMotorYIn4), OCR4B, _BV(COM4B1), mask(kMotorYEnable));
+  }
 }
 
 void Board::set_valve(bool open) { write<PIN_PORT(kValve)>(mask(kValve), open); }
@@ -317,8 +340,8 @@ void Board::kick_tx() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { UCSR0B = static_cast<uint8_t>(UCSR0B | _BV(UDRIE0)); }
 }
 
-core::SerialRx& Board::rx() { return g_rx; }
-core::SerialTx& Board::tx() { return g_tx; }
+core::SerialRx& Board::rx() { return g_serial_rx; }
+core::SerialTx& Board::tx() { return g_serial_tx; }
 
 void Board::service_watchdog() { wdt_reset(); }
 

@@ -12,6 +12,11 @@
 namespace autoseal {
 namespace mega2560 {
 
+// The UART rings, filled and drained by the UART interrupts (board.cpp); at namespace scope so
+// the controller that reads and writes them can be set up at compile time.
+extern core::SerialRx g_serial_rx;
+extern core::SerialTx g_serial_tx;
+
 class Board {
  public:
   // Motors off first, then every peripheral; interrupts stay off until the caller enables them.

@@ -23,9 +23,9 @@ namespace mega2560 = autoseal::mega2560;
 mega2560::Board g_board;
 // Kept across resets that keep RAM (the C runtime does not clear .noinit): HELLO reports it.
 autoseal::core::ResetCarry g_reset_carry __attribute__((section(".noinit")));
-// A constant the C runtime copies in one loop: built field by field at start-up it cost ~500 bytes.
-const autoseal::core::ControllerConfig kConfig{};
-autoseal::core::Controller g_controller(g_board.rx(), g_board.tx(), kConfig);
+constexpr autoseal::core::ControllerConfig kConfig{};
+// Initialized at compile time (constexpr constructor, rings at namespace scope): no start-up code.
+autoseal::core::Controller g_controller(mega2560::g_serial_rx, mega2560::g_serial_tx, kConfig);
 
 // Little-endian; shifts by a constant, as a shift by a variable is a bit-by-bit loop on the AVR.
 __attribute__((noinline)) void probe_put(size_t at, uint32_t value, uint8_t bytes) {

@@ -31,7 +31,8 @@ constexpr Pin kEncoderYB = {'D', 2, 19};  // INT2
 
 constexpr Pin kValve = {'A', 4, 26};      // dispense valve driver input: high = open
 // Internal pull-up; the e-stop's contact pulls it to GND when pressed: low = pressed (active low).
-constexpr Pin kEmergencyStop = {'A', 5, 27};
+// On INT0 so its interrupt cuts both motors at once, whatever the main loop is doing.
+constexpr Pin kEmergencyStop = {'D', 0, 21};
 constexpr Pin kStatusLed = {'B', 7, 13};  // the Mega's on-board LED
 
 constexpr uint32_t kCpuHz = 16000000UL;

@@ -44,16 +44,6 @@ NakReason nak_for(DecodeResult result) {
 
 }  // namespace
 
-Controller::Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
-    : rx_(rx),
-      tx_(tx),
-      config_(config),
-      counts_per_step_(config.counts_per_step()),
-      stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
-      link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
-      corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
-                                  kControlPeriodUs) {}
-
 void Controller::boot(uint32_t session_id, ResetCause cause) {
   const bool ram_kept = cause != ResetCause::kPowerOn && cause != ResetCause::kBrownOut;
   const ResetCarry carry = *carry_;

@@ -44,7 +44,17 @@ struct ResetCarry {
 
 class Controller {
  public:
-  Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config);
+  // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
+  // no start-up code storing every member (~900 bytes of the AVR image).
+  constexpr Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
+      : rx_(rx),
+        tx_(tx),
+        config_(config),
+        counts_per_step_(config.counts_per_step()),
+        stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
+        link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
+        corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
+                                    kControlPeriodUs) {}
 
   // Where the reset carry lives; by default inside this object, which suits a simulated board
   // whose Controller outlives its resets. Call before boot().

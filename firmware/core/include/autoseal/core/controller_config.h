@@ -50,7 +50,7 @@ struct ControllerConfig {
   int16_t stall_pwm = 120;                     // drive magnitude that must move the axis
   uint16_t stall_ms = 50;   // well under the time a jammed axis needs to reach the following limit
 
-  uint16_t counts_per_step() const {
+  constexpr uint16_t counts_per_step() const {
     return static_cast<uint16_t>(static_cast<uint32_t>(counts_per_rev) * step_um / lead_um);
   }
 };
