@@ -20,18 +20,13 @@
 #include <thread>
 #include <vector>
 
-#include "process.h"
+#include "sealsend_harness.h"
 
 namespace autoseal::hil {
 namespace {
 
-namespace fs = std::filesystem;
-using autoseal::sender::testing::Child;
-using std::chrono::milliseconds;
-using std::chrono::seconds;
+using namespace autoseal::sender::testing;
 
-const std::string kSealsend = SEALSEND_PATH;
-const std::string kSealsim = SEALSIM_PATH;
 const std::string kImage = SEALFW_ELF;
 const std::string kSpeed = "4";
 
@@ -42,134 +37,12 @@ const std::string kSpeed = "4";
 // corrupted, dropped and duplicated bytes each way.
 constexpr size_t kFaultJobCodes = 2000;
 
-class TempDir {
+// sealsim --firmware in the background on its pty: the image in simavr is the controller.
+class FirmwareSealsim : public sender::testing::Sealsim {
  public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "sealsend_hil_XXXXXX").string();
-    path_ = ::mkdtemp(pattern.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
+  FirmwareSealsim(const TempDir& dir, std::vector<std::string> args)
+      : Sealsim(dir, std::move(args), {"--firmware", kImage, "--speed", kSpeed}) {}
 };
-
-std::vector<int> write_codes(const std::string& path, size_t n, uint64_t seed) {
-  std::mt19937_64 random(seed);
-  std::vector<int> codes;
-  std::ostringstream text;
-  text << "# format: autoseal-codes 1\n# source: sealsend_hil_test\n# step_mm: 1.25\n# count: " << n
-       << "\n";
-  for (size_t i = 0; i < n; ++i) {
-    codes.push_back(static_cast<int>(random() % 9));
-    text << codes.back() << "\n";
-  }
-  std::ofstream(path) << text.str();
-  return codes;
-}
-
-struct TraceRow {
-  uint32_t index;
-  int code;
-  std::string session;
-};
-
-std::vector<TraceRow> read_trace(const std::string& path) {
-  std::vector<TraceRow> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    std::vector<std::string> cells;
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (cells.size() < 8) continue;
-    rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[1]), cells[7]});
-  }
-  return rows;
-}
-
-nlohmann::json summary_of(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] != '{') continue;
-    const auto e = nlohmann::json::parse(line, nullptr, false);
-    if (e.is_object() && e.value("event", "") == "summary") return e;
-  }
-  return {};
-}
-
-bool contains(const std::string& text, const std::string& what) {
-  return text.find(what) != std::string::npos;
-}
-
-// sealsim --firmware in the background on its pty.
-class Sealsim {
- public:
-  Sealsim(const TempDir& dir, std::vector<std::string> args)
-      : out_(dir.file("sealsim.out")), err_(dir.file("sealsim.err")) {
-    std::vector<std::string> argv = {kSealsim, "--firmware", kImage, "--speed", kSpeed};
-    argv.insert(argv.end(), args.begin(), args.end());
-    child_.emplace(argv, out_, err_);
-    const auto deadline = std::chrono::steady_clock::now() + seconds(10);
-    while (std::chrono::steady_clock::now() < deadline) {
-      const std::string text = Child::read_file(out_);
-      const auto nl = text.find('\n');
-      if (nl != std::string::npos) {
-        pty_ = text.substr(0, nl);
-        return;
-      }
-      if (!child_->running()) break;
-      std::this_thread::sleep_for(milliseconds(10));
-    }
-    throw std::runtime_error("sealsim did not print its pty: " + Child::read_file(err_));
-  }
-  ~Sealsim() { stop(); }
-  const std::string& pty() const { return pty_; }
-  std::optional<int> wait(std::chrono::milliseconds timeout) { return child_->wait(timeout); }
-  // Stops sealsim (SIGTERM: trace written, stats printed) and returns its stdout.
-  std::string stop() {
-    if (child_ && child_->running()) {
-      child_->signal(SIGTERM);
-      child_->wait(seconds(10));
-    }
-    return Child::read_file(out_);
-  }
-
- private:
-  std::string out_, err_;
-  std::optional<Child> child_;
-  std::string pty_;
-};
-
-struct SendResult {
-  std::optional<int> code;
-  std::string out, err;
-  double seconds = 0;
-};
-
-SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args, milliseconds timeout,
-                        const std::function<void(Child&)>& during = {}) {
-  std::vector<std::string> argv = {kSealsend};
-  argv.insert(argv.end(), args.begin(), args.end());
-  static int counter = 0;
-  const std::string tag = std::to_string(counter++);
-  const auto start = std::chrono::steady_clock::now();
-  Child child(argv, dir.file("sealsend" + tag + ".out"), dir.file("sealsend" + tag + ".err"));
-  if (during) during(child);
-  SendResult r;
-  r.code = child.wait(timeout);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.out = child.output();
-  r.err = child.errors();
-  return r;
-}
 
 // sealsim --firmware's own errors: one line naming the problem, exit 2, in bounded time.
 struct SimRun {
@@ -187,7 +60,7 @@ SimRun run_sealsim(const TempDir& dir, const std::vector<std::string>& args) {
 }
 
 TEST(HilSealsim, FirmwareOptionErrorsAreClear) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   SimRun r = run_sealsim(dir, {"--firmware", dir.file("nope.elf")});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "nope.elf: no such file")) << r.err;
@@ -206,9 +79,9 @@ TEST(HilSealsim, FirmwareOptionErrorsAreClear) {
 }
 
 TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), kFaultJobCodes, 42);
-  Sealsim sim(dir, {"--seed", "42", "--trace", dir.file("trace.csv"), "--exit-after-job",
+  FirmwareSealsim sim(dir, {"--seed", "42", "--trace", dir.file("trace.csv"), "--exit-after-job",
                     "--rx-corrupt", "1e-3", "--tx-corrupt", "1e-3", "--rx-drop", "0.01",
                     "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
                     "--rx-garbage-rate", "0.2", "--tx-garbage-rate", "0.2"});
@@ -237,10 +110,10 @@ TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
 }
 
 TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), 400, 7);
   const uint32_t reset_at = 150;
-  Sealsim sim(dir, {"--seed", "7", "--reset-at-index", std::to_string(reset_at), "--trace",
+  FirmwareSealsim sim(dir, {"--seed", "7", "--reset-at-index", std::to_string(reset_at), "--trace",
                     dir.file("trace.csv")});
   const SendResult first =
       run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
@@ -266,9 +139,9 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
 }
 
 TEST(HilSealsend, CtrlCMidJobAbortsWithMotorsOffAndExits130) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   write_codes(dir.file("job.txt"), 3000, 9);
-  Sealsim sim(dir, {"--seed", "9", "--trace", dir.file("trace.csv")});
+  FirmwareSealsim sim(dir, {"--seed", "9", "--trace", dir.file("trace.csv")});
   const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")},
                                     seconds(30), [](Child& child) {
                                       std::this_thread::sleep_for(seconds(4));
@@ -288,9 +161,9 @@ TEST(HilSealsend, CtrlCMidJobAbortsWithMotorsOffAndExits130) {
 }
 
 TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   write_codes(dir.file("job.txt"), 400, 21);
-  Sealsim sim(dir, {"--seed", "21", "--hang-at-index", "120", "--trace", dir.file("trace.csv")});
+  FirmwareSealsim sim(dir, {"--seed", "21", "--hang-at-index", "120", "--trace", dir.file("trace.csv")});
   const SendResult r =
       run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
   const std::string stats = sim.stop();
@@ -306,9 +179,9 @@ TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
 }
 
 TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {
-  TempDir dir;
+  TempDir dir("sealsend_hil");
   write_codes(dir.file("job.txt"), 400, 23);
-  Sealsim sim(dir, {"--seed", "23", "--estop-at-index", "100", "--trace", dir.file("trace.csv")});
+  FirmwareSealsim sim(dir, {"--seed", "23", "--estop-at-index", "100", "--trace", dir.file("trace.csv")});
   const SendResult r =
       run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
   const std::string stats = sim.stop();

@@ -1,0 +1,182 @@
+// What the sealsend tests against a live sealsim share (tests/sender and tests/hil): a temporary
+// folder, codes files, the trace and --json readers, sealsim in the background on its pty, and a
+// sealsend run with a bound on its time. The test target defines SEALSEND_PATH and SEALSIM_PATH.
+#pragma once
+
+#include <signal.h>
+#include <stdlib.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "process.h"
+
+#if !defined(SEALSEND_PATH) || !defined(SEALSIM_PATH)
+#error "the test target must define SEALSEND_PATH and SEALSIM_PATH"
+#endif
+
+namespace autoseal::sender::testing {
+
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+inline const std::string kSealsend = SEALSEND_PATH;
+inline const std::string kSealsim = SEALSIM_PATH;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix = "sealsend_test") {
+    std::string pattern = (fs::temp_directory_path() / (prefix + "_XXXXXX")).string();
+    path_ = ::mkdtemp(pattern.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+// A CODES.txt of n codes (all nine values), with a header.
+inline std::vector<int> write_codes(const std::string& path, size_t n, uint64_t seed, double step_mm = 1.25) {
+  std::mt19937_64 random(seed);
+  std::vector<int> codes;
+  std::ostringstream text;
+  text << "# format: autoseal-codes 1\n# source: sealsend tests\n# step_mm: " << step_mm
+       << "\n# count: " << n << "\n";
+  for (size_t i = 0; i < n; ++i) {
+    codes.push_back(static_cast<int>(random() % 9));
+    text << codes.back() << "\n";
+  }
+  write_text(path, text.str());
+  return codes;
+}
+
+struct TraceRow {
+  uint32_t index;
+  int code;
+  std::string session;
+};
+
+inline std::vector<TraceRow> read_trace(const std::string& path) {
+  std::vector<TraceRow> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (cells.size() < 8) continue;
+    rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[1]), cells[7]});
+  }
+  return rows;
+}
+
+inline std::vector<nlohmann::json> json_lines(const std::string& text) {
+  std::vector<nlohmann::json> events;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '{') events.push_back(nlohmann::json::parse(line, nullptr, false));
+  }
+  return events;
+}
+
+inline nlohmann::json summary_of(const std::string& text) {
+  for (const auto& e : json_lines(text)) {
+    if (e.is_object() && e.value("event", "") == "summary") return e;
+  }
+  return {};
+}
+
+// sealsim in the background on its pty; stopped (SIGTERM, so it writes its trace) at the end.
+class Sealsim {
+ public:
+  // `prefix` goes before `args` (e.g. --firmware IMAGE for the hardware-in-the-loop tests).
+  Sealsim(const TempDir& dir, std::vector<std::string> args, std::vector<std::string> prefix = {})
+      : out_(dir.file("sealsim.out")) {
+    std::vector<std::string> argv = {kSealsim};
+    argv.insert(argv.end(), prefix.begin(), prefix.end());
+    argv.insert(argv.end(), args.begin(), args.end());
+    child_.emplace(argv, out_, dir.file("sealsim.err"));
+    const auto deadline = std::chrono::steady_clock::now() + seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string text = Child::read_file(out_);
+      const auto nl = text.find('\n');
+      if (nl != std::string::npos) {
+        pty_ = text.substr(0, nl);
+        return;
+      }
+      if (!child_->running()) break;
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    throw std::runtime_error("sealsim did not print its pty: " + Child::read_file(dir.file("sealsim.err")));
+  }
+  ~Sealsim() { stop(); }
+  const std::string& pty() const { return pty_; }
+  void signal(int sig) { child_->signal(sig); }
+  std::optional<int> wait(std::chrono::milliseconds timeout) { return child_->wait(timeout); }
+  // Stops sealsim and returns its stdout (the stats).
+  std::string stop() {
+    if (child_ && child_->running()) {
+      child_->signal(SIGCONT);
+      child_->signal(SIGTERM);
+      child_->wait(seconds(10));
+    }
+    return Child::read_file(out_);
+  }
+
+ private:
+  std::string out_;
+  std::optional<Child> child_;
+  std::string pty_;
+};
+
+struct SendResult {
+  std::optional<int> code;
+  std::string out;
+  std::string err;
+  double seconds = 0;
+};
+
+inline SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args, std::chrono::milliseconds timeout,
+                 const std::function<void(Child&)>& during = {}) {
+  std::vector<std::string> argv = {kSealsend};
+  argv.insert(argv.end(), args.begin(), args.end());
+  static int counter = 0;
+  const std::string tag = std::to_string(counter++);
+  const auto start = std::chrono::steady_clock::now();
+  Child child(argv, dir.file("sealsend" + tag + ".out"), dir.file("sealsend" + tag + ".err"));
+  if (during) during(child);
+  SendResult r;
+  r.code = child.wait(timeout);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.out = child.output();
+  r.err = child.errors();
+  return r;
+}
+
+inline bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+}  // namespace autoseal::sender::testing
