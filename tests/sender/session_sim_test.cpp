@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include "sim_harness.h"
 
@@ -336,6 +337,29 @@ TEST(SessionSim, AControllerHoldAfterItsWatchdogIsResumed) {
   });
   ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
   EXPECT_TRUE(obs.saw_notice("hold"));
+  expect_exactly_once(sim.executed, codes);
+}
+
+// A slow, lossy line has backed the RTO off to a second; the RESUME after the watchdog's hold is
+// lost for 1.2 s. It is still tried at least four times within its 2 s window (every 500 ms), so
+// the job goes on instead of ending as "link lost".
+TEST(SessionSim, AResumeGetsFourTriesWhenTheRtoHasBackedOff) {
+  SimHarness sim(32);
+  const auto codes = make_codes(300, 32);
+  RecordingObserver obs;
+  SessionOptions options = options_with_seq(1);
+  options.timing.min_rto = options.timing.max_rto = milliseconds(1000);
+  StreamSession s(Job{codes, 0, 1.25}, options, sim, obs);
+  std::optional<uint64_t> held_at;
+  sim.run(s, 200'000, [&](uint64_t ms) {
+    if (ms == 3000) sim.to_controller.cut = true;
+    if (!held_at && sim.machine().controller().state() == ControllerState::kStopping) held_at = ms;
+    if (held_at && ms == *held_at + 1200) sim.to_controller.cut = false;
+  });
+  ASSERT_TRUE(held_at.has_value());
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_TRUE(obs.saw_notice("hold"));
+  EXPECT_GE(s.stats().command_retransmits, 2u);
   expect_exactly_once(sim.executed, codes);
 }
 

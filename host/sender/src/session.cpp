@@ -138,7 +138,8 @@ void StreamSession::issue_command(const Message& message, TimePoint now, Duratio
   command_.seq = seq;
   command_.wire = encode_to_vector(message, seq);
   command_.first_sent = now;
-  command_.deadline = now + rtt_.rto();
+  command_.window = give_up_after;
+  command_.deadline = now + command_retry_interval();
   command_.give_up = now + give_up_after;
   command_.reissues = 0;
 }
@@ -154,7 +155,13 @@ void StreamSession::retransmit_command(TimePoint now) {
   last_tx_ = now;
   sent_[command_.seq].retransmitted = true;
   observer_.on_frame_sent(static_cast<uint8_t>(command_.type), command_.seq, command_.wire);
-  command_.deadline = now + rtt_.rto();
+  command_.deadline = now + command_retry_interval();
+}
+
+// However far the RTO has backed off on a lossy line, a command gets at least four tries before
+// it is given up.
+Duration StreamSession::command_retry_interval() const {
+  return std::min<Duration>(rtt_.rto(), command_.window / 4);
 }
 
 void StreamSession::send_start(TimePoint now) {
@@ -464,7 +471,7 @@ void StreamSession::on_ack_msg(const AckMsg& ack, TimePoint now) {
 void StreamSession::on_command_acked(const AckMsg& ack, TimePoint now) {
   const MessageType type = command_.type;
   const int reissues = command_.reissues;
-  const TimePoint give_up = command_.give_up;
+  const Duration window = command_.window;
   command_.active = false;
   // Sends the command again with a fresh seq: the controller took the first as a repeat of an
   // earlier command with the same (type, seq) -- possible across runs -- and did nothing.
@@ -480,8 +487,7 @@ void StreamSession::on_command_acked(const AckMsg& ack, TimePoint now) {
     notice(Severity::kWarning, "reissue",
            format("%s acknowledged but the controller is %s; sending it again with a new seq",
                   what, controller_state_name(ack.state)));
-    issue_command(message, now, duration_cast<Duration>(give_up - now));
-    command_.give_up = give_up;
+    issue_command(message, now, window);  // a fresh window: the ACK shows the link works
     command_.reissues = reissues + 1;
   };
   switch (type) {

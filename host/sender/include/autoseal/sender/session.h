@@ -218,6 +218,7 @@ class StreamSession {
     TimePoint first_sent;
     TimePoint deadline;  // next retransmission
     TimePoint give_up;
+    Duration window{};   // from (re)issue to giving up
     int reissues = 0;    // sent again with a fresh seq after an ACK showed no effect
   };
 
@@ -227,6 +228,7 @@ class StreamSession {
   template <typename Message>
   void issue_command(const Message& message, TimePoint now, Duration give_up_after);
   void retransmit_command(TimePoint now);
+  Duration command_retry_interval() const;
   void on_command_timeout(TimePoint now);
 
   void handle_frame(uint8_t type, uint8_t seq, const uint8_t* body, size_t size, TimePoint now);
