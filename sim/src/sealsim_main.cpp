@@ -296,6 +296,8 @@ int run(const Options& opt) {
   uint64_t job_start_ms = 0;
   std::vector<uint8_t> inbound, pending_out;
   const auto wall_start = Clock::now();
+  auto pace_origin = wall_start;  // wall time of simulated time 0, as paced
+  constexpr auto kMaxPaceLag = std::chrono::milliseconds(20);
   auto last_tick = wall_start;
   uint8_t buffer[4096];
 
@@ -397,11 +399,14 @@ int run(const Options& opt) {
       previous = machine->view().state;
     }
 
-    // Pace simulated time at --speed times the wall clock.
-    const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double, std::milli>(
-                                          static_cast<double>(machine->elapsed_ms()) / opt.speed));
+    // Pace simulated time at --speed times the wall clock. A simulation that fell behind (simavr
+    // short of --speed, or the process descheduled) does not race to catch up: that would run
+    // faster than --speed and shrink every timeout the sender sees in wall time.
+    const auto due = pace_origin + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double, std::milli>(
+                                           static_cast<double>(machine->elapsed_ms()) / opt.speed));
     const auto after = Clock::now();
+    if (after - due > kMaxPaceLag) pace_origin += (after - due) - kMaxPaceLag;
     if (due > after) {
       const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(due - after);
       timespec ts{static_cast<time_t>(wait.count() / 1'000'000'000),
@@ -527,14 +532,15 @@ int main(int argc, char** argv) {
       "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
       "against the planned lattice path, the same figure for both. With --firmware the link\n"
       "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
-      "in simulated time, not scaled by --speed: a sender with 100 ms heartbeats keeps it fed\n"
-      "while --speed (or the speed simavr reaches, printed in the stats) stays below about 4.");
+      "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
+      "heartbeats survives a lost one while --speed stays at or below 2.5.");
   CLI11_PARSE(app, argc, argv);
-  if (!opt.firmware.empty() && opt.speed > 4.0) {
+  if (!opt.firmware.empty() && opt.speed > 2.5) {
     std::fprintf(stderr,
                  "sealsim: warning: --speed %.1f with --firmware: the image's 500 ms link watchdog "
-                 "is in simulated time; a sender's 100 ms heartbeats may not keep it fed\n",
-                 opt.speed);
+                 "is in simulated time (%.0f ms of wall time); a sender's 100 ms heartbeats may "
+                 "not keep it fed\n",
+                 opt.speed, 500.0 / opt.speed);
   }
   try {
     return run(opt);

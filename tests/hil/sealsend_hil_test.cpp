@@ -1,7 +1,10 @@
 // The sealsend tests of tests/sender, against the real image: the sealsend program streams to
 // `sealsim --firmware sealfw.elf` over a real pseudo-tty (process.h: every child killed and reaped
-// on every path, every wait bounded). simavr reaches about 4x real time on one core, and the
-// image's 500 ms link watchdog runs in simulated time, so sealsim runs at --speed 4 here.
+// on every path, every wait bounded). The image's 500 ms link watchdog runs in simulated time, so
+// at --speed K it is 500/K ms of wall time against sealsend's 100 ms heartbeats. --speed 2 leaves
+// 250 ms: a lost heartbeat is survived, as on the real robot. (At --speed 4, 125 ms, nearly every
+// lost heartbeat stopped the image into HOLD, and the test exercised hold-and-resume more than
+// streaming.) simavr reaches about 3-4x real time on one core, so 2x also holds on a busy machine.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -28,14 +31,13 @@ namespace {
 using namespace autoseal::sender::testing;
 
 const std::string kImage = SEALFW_ELF;
-const std::string kSpeed = "4";
+const std::string kSpeed = "2";
 
 // Codes for the exactly-once test under faults. The host test runs 10,000; the image in simavr
-// runs at ~4x real time and ~65-95 ms of simulated time per code, so 10,000 codes would take
-// 3-4 minutes of wall time for this test alone. 2,000 codes (~35-50 s) keep the whole HIL suite
-// near 2 minutes on 2 cores and still refill the image's queue many times, with hundreds of
-// corrupted, dropped and duplicated bytes each way.
-constexpr size_t kFaultJobCodes = 2000;
+// runs at 2x real time and ~65-95 ms of simulated time per code, so 10,000 codes would take
+// 6 minutes of wall time for this test alone. 1,500 codes (~60 s) still refill the image's queue
+// several times, with hundreds of corrupted, dropped and duplicated bytes each way.
+constexpr size_t kFaultJobCodes = 1500;
 
 // sealsim --firmware in the background on its pty: the image in simavr is the controller.
 class FirmwareSealsim : public sender::testing::Sealsim {
@@ -87,8 +89,9 @@ TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
                     "--rx-garbage-rate", "0.2", "--tx-garbage-rate", "0.2"});
   const SendResult r =
       run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(200));
-  // --exit-after-job: sealsim ends by itself once its last replies have reached sealsend.
-  const std::optional<int> sim_code = sim.wait(seconds(15));
+  // --exit-after-job: sealsim ends by itself once its last replies have reached sealsend. After
+  // a failed job it would not: stop it (SIGTERM) so that its stats and trace are written.
+  const std::optional<int> sim_code = r.code == 0 ? sim.wait(seconds(15)) : std::nullopt;
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;
   EXPECT_EQ(sim_code, 0) << stats;

@@ -3,10 +3,12 @@
 // sealsend run with a bound on its time. The test target defines SEALSEND_PATH and SEALSIM_PATH.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -40,7 +42,12 @@ class TempDir {
     std::string pattern = (fs::temp_directory_path() / (prefix + "_XXXXXX")).string();
     path_ = ::mkdtemp(pattern.data());
   }
+  // A failed test keeps its folder (the codes, sealsim's trace and output, sealsend's events).
   ~TempDir() {
+    if (::testing::Test::HasFailure()) {
+      std::fprintf(stderr, "test files kept in %s\n", path_.c_str());
+      return;
+    }
     std::error_code ec;
     fs::remove_all(path_, ec);
   }
