@@ -14,6 +14,7 @@
 
 #include "../sender/process.h"
 #include "../sender/sim_harness.h"
+#include "autoseal/messages.h"
 
 using namespace autoseal;
 using namespace autoseal::sender;
@@ -37,15 +38,34 @@ void print_in_process() {
   std::printf("  host->controller %llu B, controller->host %llu B: %.3f B per code\n",
               static_cast<unsigned long long>(st.tx_bytes), static_cast<unsigned long long>(st.rx_bytes),
               static_cast<double>(st.tx_bytes + st.rx_bytes) / kCodes);
+  // The keepalive: HEARTBEATs (sent when the line has been idle for 100 ms, and as credit
+  // polls) and the ACK that answers each. Wire sizes from the encoder, leading 0x00 included.
+  uint8_t wire[kMaxWireFrameSize];
+  const double hb_size = static_cast<double>(encode_message(HeartbeatMsg{}, 0, wire, sizeof wire) + 1);
+  const double ack_size = static_cast<double>(
+      encode_message(AckMsg{1, 0, ControllerState::kRunning, 0, 0, 0}, 0, wire, sizeof wire) + 1);
   const uint64_t hb_frames = st.heartbeats;
-  const double hb_tx = static_cast<double>(st.tx_heartbeat_bytes);
-  const double hb_rx = static_cast<double>(hb_frames) * 23.0;  // each answered by a 23-byte ACK
-  const double stream = static_cast<double>(st.tx_bytes + st.rx_bytes) - hb_tx - hb_rx;
-  std::printf("  of which heartbeats and their ACKs: %llu x (%.0f + 23) B = %.3f B per code; "
-              "streaming alone (CODES, commands, their answers): %.3f B per code\n",
-              static_cast<unsigned long long>(hb_frames),
-              hb_frames ? hb_tx / static_cast<double>(hb_frames) : 0.0, (hb_tx + hb_rx) / kCodes,
+  const double keepalive = static_cast<double>(hb_frames) * (hb_size + ack_size);
+  const double stream = static_cast<double>(st.tx_bytes + st.rx_bytes) - keepalive;
+  const double codes_per_s = static_cast<double>(kCodes) / seconds;
+  std::printf("  of which the keepalive, heartbeats and their ACKs: %llu x (%.0f + %.0f) B = %.3f B "
+              "per code;\n  the job itself (CODES, commands and their answers): %.3f B per code\n",
+              static_cast<unsigned long long>(hb_frames), hb_size, ack_size, keepalive / kCodes,
               stream / kCodes);
+  // Whatever the sender does, the controller's 500 ms link watchdog needs at least two frames a
+  // second, the smallest a HEARTBEAT, even unanswered: time-bound, not code-bound.
+  std::printf("  floor of any keepalive for a 500 ms watchdog at %.1f codes/s: 2 x %.0f B/s = %.2f B "
+              "per code\n",
+              codes_per_s, hb_size, 2.0 * hb_size / codes_per_s);
+  std::printf("  frames sent:");
+  for (uint8_t t = 1; t < 16; ++t) {
+    if (st.tx_by_type[t]) std::printf(" %s %llu", message_type_name(t), static_cast<unsigned long long>(st.tx_by_type[t]));
+  }
+  std::printf("\n  frames received:");
+  for (uint8_t t = 1; t < 16; ++t) {
+    if (st.rx_by_type[t]) std::printf(" %s %llu", message_type_name(static_cast<uint8_t>(0x80 | t)), static_cast<unsigned long long>(st.rx_by_type[t]));
+  }
+  std::printf("\n");
   std::printf("  retransmitted codes %llu, underruns after first fill %u\n",
               static_cast<unsigned long long>(st.codes_retransmitted),
               s.last_status() ? s.last_status()->underruns : 9999u);
