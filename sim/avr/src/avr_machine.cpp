@@ -19,6 +19,7 @@ extern "C" {
 #include <sim_irq.h>
 }
 
+#include "autoseal/byte_order.h"
 #include "pins.h"
 #include "probe.h"
 
@@ -79,10 +80,9 @@ uint32_t elf_symbol(const std::string& path, const char* name, bool* found) {
   return value;
 }
 
-int32_t read_i32(const uint8_t* p) {
-  return static_cast<int32_t>(static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-                              static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24);
-}
+// The probe's fields are little-endian, as the protocol's: common/'s reader decodes both.
+int32_t read_i32(const uint8_t* p) { return ByteReader(p, 4).i32(); }
+uint16_t read_u16(const uint8_t* p) { return ByteReader(p, 2).u16(); }
 
 }  // namespace
 
@@ -296,7 +296,7 @@ bool AvrMachine::valve_open() const {
 
 bool AvrMachine::booted() const {
   const uint8_t* p = avr_->data + probe_address_ + pins::kProbeMagic;
-  return (p[0] | p[1] << 8) == pins::kProbeMagicValue;
+  return read_u16(p) == pins::kProbeMagicValue;
 }
 
 void AvrMachine::host_write(const uint8_t* bytes, size_t size) {
@@ -437,7 +437,7 @@ void AvrMachine::poll_probe() {
     probe_live_ = true;
     probe_seen_ = probe[pins::kProbeWriteCount];
   }
-  cost_.missed_ticks = probe[pins::kProbeMissedTicks] | probe[pins::kProbeMissedTicks + 1] << 8;
+  cost_.missed_ticks = read_u16(probe + pins::kProbeMissedTicks);
   const uint8_t written = probe[pins::kProbeWriteCount];
   while (probe_seen_ != written) {
     const uint8_t* record = probe + pins::kProbeRing +
