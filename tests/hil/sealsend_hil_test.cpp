@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -131,13 +130,7 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();
   const auto trace = read_trace(dir.file("trace.csv"));
-  std::map<uint32_t, int> seen;
-  for (const TraceRow& row : trace) {
-    ++seen[row.index];
-    EXPECT_EQ(row.code, codes[row.index]);
-  }
-  ASSERT_EQ(seen.size(), codes.size());
-  for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
+  expect_each_index_once(trace, codes);
   EXPECT_NE(trace.front().session, trace.back().session);
 }
 

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -172,13 +171,7 @@ TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwi
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();
   const auto trace = read_trace(dir.file("trace.csv"));
-  std::map<uint32_t, int> seen;
-  for (const TraceRow& row : trace) {
-    ++seen[row.index];
-    EXPECT_EQ(row.code, codes[row.index]);
-  }
-  ASSERT_EQ(seen.size(), codes.size());
-  for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
+  expect_each_index_once(trace, codes);
   // In order within each session, and two sessions.
   for (size_t i = 1; i < trace.size(); ++i) {
     if (trace[i].session == trace[i - 1].session) {

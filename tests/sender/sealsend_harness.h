@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -180,6 +181,19 @@ inline SendResult run_sealsend(const TempDir& dir, std::vector<std::string> args
   r.out = child.output();
   r.err = child.errors();
   return r;
+}
+
+// Every index of the file in the trace exactly once, each with the file's code (across sessions:
+// a reset and a --resume-from may split the job).
+inline void expect_each_index_once(const std::vector<TraceRow>& trace, const std::vector<int>& codes) {
+  std::map<uint32_t, int> seen;
+  for (const TraceRow& row : trace) {
+    ++seen[row.index];
+    ASSERT_LT(row.index, codes.size());
+    EXPECT_EQ(row.code, codes[row.index]) << "index " << row.index;
+  }
+  ASSERT_EQ(seen.size(), codes.size());
+  for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
 }
 
 inline bool contains(const std::string& text, const std::string& what) {
