@@ -363,6 +363,30 @@ TEST(SessionSim, AResumeGetsFourTriesWhenTheRtoHasBackedOff) {
   expect_exactly_once(sim.executed, codes);
 }
 
+// START reaches the controller but the line fails both ways before its answer comes back; the
+// controller's watchdog holds the new job. The repeated START is answered with HOLD: sealsend
+// finds (STATUS) that the held job is its own, untouched, and resumes it instead of aborting and
+// starting again.
+TEST(SessionSim, AStartWhoseAnswerWasLostAndTheJobHeldIsResumed) {
+  SimHarness sim(33);
+  const auto codes = make_codes(200, 33);
+  RecordingObserver obs;
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  std::optional<uint64_t> started_at;
+  sim.run(s, 200'000, [&](uint64_t ms) {
+    if (!started_at && sim.machine().controller().state() == ControllerState::kRunning) {
+      started_at = ms;
+      sim.to_host.cut = sim.to_controller.cut = true;
+    }
+    if (started_at && ms == *started_at + 800) sim.to_host.cut = sim.to_controller.cut = false;
+  });
+  ASSERT_TRUE(started_at.has_value());
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
+  EXPECT_TRUE(obs.saw_notice("start_held"));
+  EXPECT_FALSE(obs.saw_notice("stale_job"));
+  expect_exactly_once(sim.executed, codes);
+}
+
 TEST(SessionSim, AJobLeftByAnEarlierRunIsAbortedBeforeTheNewStart) {
   SimHarness sim(16);
   const auto codes = make_codes(300, 16);

@@ -370,6 +370,15 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
         send_start(now);
         return;
       }
+      if (start_sent_ && holds_our_job_untouched(status)) {
+        notice(Severity::kWarning, "start_held",
+               "the controller started the job, but its link watchdog held it before the "
+               "answer to START reached us; nothing was executed: resuming it");
+        const uint32_t capacity = hello_ ? hello_->queue_capacity : 0u;
+        start_job_acked(status.next_index, capacity - std::min<uint32_t>(capacity, status.queue_used), now);
+        if (status.state != ControllerState::kRunning) need_resume_ = true;
+        return;
+      }
       if (!options_.abort_stale_job) {
         finish(ExitCode::kPortError,
                format("the controller is busy with another job (state %s, done %u of %u)",
@@ -492,12 +501,20 @@ void StreamSession::on_command_acked(const AckMsg& ack, TimePoint now) {
   };
   switch (type) {
     case MessageType::kStart:
-      if (ack.state == ControllerState::kRunning && ack.next_index == job_.first_index &&
-          ack.done_index == job_.first_index) {
-        start_job_acked(ack, now);
-      } else {
-        reissue(StartMsg{job_.first_index, end_}, "START");
+      if (ack.next_index == job_.first_index && ack.done_index == job_.first_index) {
+        if (ack.state == ControllerState::kRunning) {
+          start_job_acked(ack.next_index, ack.credit, now);
+          return;
+        }
+        if (ack.state == ControllerState::kHold || ack.state == ControllerState::kStopping) {
+          // A repeat of our START, answered after the controller's watchdog held a job: ours if
+          // its first START's answer was lost. STATUS (with end_index) tells.
+          phase_ = Phase::kQuerying;
+          issue_command(GetStatusMsg{}, now, options_.timing.prejob_command_timeout);
+          return;
+        }
       }
+      reissue(StartMsg{job_.first_index, end_}, "START");
       return;
     case MessageType::kPause:
       if (ack.state == ControllerState::kStopping || ack.state == ControllerState::kHold) {
@@ -652,12 +669,21 @@ void StreamSession::on_nak_msg(const NakMsg& nak, TimePoint now) {
 
 // --- the job ----------------------------------------------------------------------------------
 
-void StreamSession::start_job_acked(const AckMsg& ack, TimePoint now) {
+// The job the controller holds is the one our START asked for, and nothing of it has been queued
+// or executed: taking it over is the same as starting it again.
+bool StreamSession::holds_our_job_untouched(const StatusMsg& status) const {
+  return (status.state == ControllerState::kRunning || status.state == ControllerState::kStopping ||
+          status.state == ControllerState::kHold) &&
+         status.end_index == end_ && status.next_index == job_.first_index &&
+         status.done_index == job_.first_index && status.queue_used == 0;
+}
+
+void StreamSession::start_job_acked(uint32_t next_index, uint32_t credit, TimePoint now) {
   job_started_ = true;
   outcome_.job_started = true;
   phase_ = Phase::kStreaming;
   acked_next_ = done_ = next_to_send_ = high_sent_ = job_.first_index;
-  const uint64_t window = static_cast<uint64_t>(ack.next_index) + ack.credit;
+  const uint64_t window = static_cast<uint64_t>(next_index) + credit;
   window_end_ = static_cast<uint32_t>(std::min<uint64_t>(window, end_));
   window_time_ = now;
   rate_time_ = now;

@@ -242,7 +242,8 @@ class StreamSession {
   void on_command_refused(const NakMsg& nak, TimePoint now);
 
   void send_start(TimePoint now);
-  void start_job_acked(const AckMsg& ack, TimePoint now);
+  void start_job_acked(uint32_t next_index, uint32_t credit, TimePoint now);
+  bool holds_our_job_untouched(const StatusMsg& status) const;
   void note_indices(uint32_t next_index, uint32_t done_index, TimePoint now);
   void rewind(const char* why, TimePoint now);
   void record_frame_fate(bool delivered);
