@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
 #include <optional>
 
@@ -89,7 +90,13 @@ TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
   EXPECT_GT(s.stats().invalid_frames, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Values(1u, 2u, 3u, 4u));
+// Four seeds by default; AUTOSEAL_SEEDS=N sweeps seeds 1..N (a search for rare races, by hand).
+uint64_t lossy_seed_count() {
+  const char* text = std::getenv("AUTOSEAL_SEEDS");
+  const uint64_t n = text != nullptr ? std::strtoull(text, nullptr, 10) : 0;
+  return n > 0 ? n : 4;
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Range<uint64_t>(1, lossy_seed_count() + 1));
 
 TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
   SimHarness sim(5);

@@ -49,7 +49,7 @@ struct Job {
 // Times the session works with. The defaults are the protocol's; tests shorten some.
 struct SessionTiming {
   Duration connect_probe_after = std::chrono::milliseconds(1000);  // then CONNECT
-  Duration connect_probe_interval = std::chrono::milliseconds(500);
+  Duration connect_probe_interval = std::chrono::milliseconds(250);  // 8 tries before the timeout
   Duration connect_timeout = std::chrono::milliseconds(3000);      // no HELLO: nobody there
   Duration heartbeat_interval = std::chrono::milliseconds(100);
   Duration link_timeout = std::chrono::milliseconds(2000);         // no valid frame: link lost
