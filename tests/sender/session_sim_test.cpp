@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <random>
 
 #include "sim_harness.h"
 
@@ -97,6 +98,92 @@ uint64_t lossy_seed_count() {
   return n > 0 ? n : 4;
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Range<uint64_t>(1, lossy_seed_count() + 1));
+
+// Chaos: the lossy test's line, cut one way or both for up to 1.2 s at random moments (long
+// enough for the controller's watchdog), and the user pausing and resuming at random. The job
+// must end done with every index once, in order. (A sweep, AUTOSEAL_SEEDS=600, also shows the two
+// designed give-ups about once in 150 runs: every HELLO lost for the 3 s connect timeout, and a
+// PAUSE unanswered for 2 s around a cut, which ends the job with ABORT. The log says which.)
+class SessionSimChaos : public ::testing::TestWithParam<uint64_t> {};
+
+// Logs, with the simulated time, the test's events, sealsend's notices, the commands it sends and
+// the controller's states, for a failure's message.
+class ChaosLog : public RecordingObserver {
+ public:
+  explicit ChaosLog(SimHarness& sim) : sim_(sim) {}
+  void add(const std::string& line) { text += std::to_string(sim_.machine().elapsed_ms()) + " ms: " + line + "\n"; }
+  void on_notice(Severity severity, const char* kind, const std::string& line) override {
+    RecordingObserver::on_notice(severity, kind, line);
+    add(std::string(kind) + ": " + line);
+  }
+  void on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override {
+    RecordingObserver::on_frame_sent(type, seq, wire);
+    const auto t = static_cast<MessageType>(type);
+    if (t != MessageType::kCodes && t != MessageType::kHeartbeat) {
+      add(std::string("sent ") + message_type_name(type) + " seq " + std::to_string(seq));
+    }
+  }
+  void on_frame_received(uint8_t type, uint8_t seq, std::span<const uint8_t>) override {
+    if (static_cast<MessageType>(type) != MessageType::kAck) add(std::string("got ") + message_type_name(type) + " seq " + std::to_string(seq));
+  }
+  void on_invalid_frame(const char* problem, std::span<const uint8_t> wire) override {
+    add(std::string("invalid frame (") + problem + ", " + std::to_string(wire.size()) + " bytes)");
+  }
+  void on_status(const StatusMsg& status) override {
+    add(std::string("STATUS ") + controller_state_name(status.state) + " hold " +
+        std::to_string(static_cast<int>(status.hold_reason)) + " done " + std::to_string(status.done_index));
+  }
+  std::string text;
+
+ private:
+  SimHarness& sim_;
+};
+
+TEST_P(SessionSimChaos, EveryIndexOnceInOrderWhateverTheLineAndTheUserDo) {
+  const uint64_t seed = GetParam();
+  SimHarness sim(seed + 1000);
+  for (auto* f : {&sim.to_controller, &sim.to_host}) {
+    f->drop = 0.01;
+    f->corrupt = 1e-3;
+    f->duplicate = 1e-3;
+    f->garbage_per_ms = 1e-3;
+  }
+  const auto codes = make_codes(600, seed + 1000);
+  ChaosLog obs(sim);
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 11)), sim, obs);
+  std::mt19937_64 random(seed);
+  const auto chance = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(random) < p; };
+  uint64_t cut_until = 0;
+  uint64_t clear_until = 0;  // 2 s of line after each cut: two cuts in a row are one long one
+  bool paused = false;
+  sim.run(s, 1'000'000, [&](uint64_t ms) {
+    if (cut_until != 0 && ms >= cut_until) {
+      sim.to_controller.cut = sim.to_host.cut = false;
+      cut_until = 0;
+      clear_until = ms + 2000;
+    } else if (cut_until == 0 && ms >= clear_until && chance(1.0 / 4000)) {
+      const int which = static_cast<int>(random() % 3);
+      sim.to_controller.cut = which != 1;
+      sim.to_host.cut = which != 0;
+      cut_until = ms + 100 + random() % 1100;
+      obs.add(std::string("cut ") + (which == 0 ? "to controller" : which == 1 ? "to host" : "both ways") +
+              " until " + std::to_string(cut_until));
+    }
+    const bool toggle = chance(1.0 / 5000);
+    if (toggle || (paused && chance(1.0 / 3000))) {
+      paused = toggle && !paused;
+      paused ? s.request_pause(sim.now()) : s.request_resume(sim.now());
+      obs.add(paused ? "user: pause" : "user: resume");
+    }
+  });
+  ASSERT_TRUE(s.finished()) << "still running after 1000 s of simulated time\n" << obs.text;
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message << "\n" << obs.text;
+  expect_exactly_once(sim.executed, codes);
+}
+
+// Eight seeds by default; AUTOSEAL_SEEDS=N sweeps 1..N.
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimChaos,
+                         ::testing::Range<uint64_t>(1, std::max<uint64_t>(8, lossy_seed_count()) + 1));
 
 TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
   SimHarness sim(5);
@@ -347,26 +434,27 @@ TEST(SessionSim, AControllerHoldAfterItsWatchdogIsResumed) {
   expect_exactly_once(sim.executed, codes);
 }
 
-// A slow, lossy line has backed the RTO off to a second; the RESUME after the watchdog's hold is
-// lost for 1.2 s. It is still tried at least four times within its 2 s window (every 500 ms), so
-// the job goes on instead of ending as "link lost".
-TEST(SessionSim, AResumeGetsFourTriesWhenTheRtoHasBackedOff) {
+// A slow, lossy line has backed the RTO off to a second; the PAUSE the user asks for is lost for
+// 1.2 s. It is still tried at least eight times within its 2 s (every 250 ms), so the job pauses
+// instead of ending as "link lost".
+TEST(SessionSim, APauseGetsEightTriesWhenTheRtoHasBackedOff) {
   SimHarness sim(32);
   const auto codes = make_codes(300, 32);
   RecordingObserver obs;
   SessionOptions options = options_with_seq(1);
   options.timing.min_rto = options.timing.max_rto = milliseconds(1000);
   StreamSession s(Job{codes, 0, 1.25}, options, sim, obs);
-  std::optional<uint64_t> held_at;
   sim.run(s, 200'000, [&](uint64_t ms) {
-    if (ms == 3000) sim.to_controller.cut = true;
-    if (!held_at && sim.machine().controller().state() == ControllerState::kStopping) held_at = ms;
-    if (held_at && ms == *held_at + 1200) sim.to_controller.cut = false;
+    if (ms == 3000) {
+      sim.to_controller.cut = true;
+      s.request_pause(sim.now());
+    }
+    if (ms == 4200) sim.to_controller.cut = false;
+    if (ms == 8000) s.request_resume(sim.now());
   });
-  ASSERT_TRUE(held_at.has_value());
   ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
-  EXPECT_TRUE(obs.saw_notice("hold"));
-  EXPECT_GE(s.stats().command_retransmits, 2u);
+  EXPECT_TRUE(obs.saw_notice("pause"));
+  EXPECT_GE(s.stats().command_retransmits, 4u);
   expect_exactly_once(sim.executed, codes);
 }
 

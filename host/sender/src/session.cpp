@@ -158,10 +158,10 @@ void StreamSession::retransmit_command(TimePoint now) {
   command_.deadline = now + command_retry_interval();
 }
 
-// However far the RTO has backed off on a lossy line, a command gets at least four tries before
-// it is given up.
+// However far the RTO has backed off on a lossy line, a command gets at least eight tries before
+// it is given up (a command frame is 8 to 16 bytes: retrying is cheap).
 Duration StreamSession::command_retry_interval() const {
-  return std::min<Duration>(rtt_.rto(), command_.window / 4);
+  return std::min<Duration>(rtt_.rto(), command_.window / 8);
 }
 
 void StreamSession::send_start(TimePoint now) {
@@ -784,7 +784,7 @@ void StreamSession::pump(TimePoint now) {
       if (want_paused_ && !paused_confirmed_) {
         issue_command(PauseMsg{}, now, options_.timing.command_timeout);
       } else if (!want_paused_ && (paused_confirmed_ || need_resume_)) {
-        issue_command(ResumeMsg{}, now, options_.timing.command_timeout);
+        issue_command(ResumeMsg{}, now, options_.timing.resume_timeout);
       }
     }
     while (send_codes_frame(now)) {

@@ -53,10 +53,12 @@ struct SessionTiming {
   Duration connect_timeout = std::chrono::milliseconds(3000);      // no HELLO: nobody there
   Duration heartbeat_interval = std::chrono::milliseconds(100);
   Duration link_timeout = std::chrono::milliseconds(2000);         // no valid frame: link lost
-  Duration command_timeout = std::chrono::milliseconds(2000);      // PAUSE/RESUME never answered
-  // Before the job runs nothing moves, so the handshake's commands (GET_STATUS, CLEAR_FAULT,
-  // ABORT of an earlier job, START) are retried longer: a noisy line still gets through.
+  Duration command_timeout = std::chrono::milliseconds(2000);      // PAUSE never answered: ABORT
+  // While nothing moves, commands are retried longer: a noisy line still gets through. Before
+  // the job: the handshake's GET_STATUS, CLEAR_FAULT, ABORT of an earlier job and START; during
+  // it: RESUME, which is only ever sent to a controller that holds (or is stopping to hold).
   Duration prejob_command_timeout = std::chrono::milliseconds(10000);
+  Duration resume_timeout = std::chrono::milliseconds(10000);
   Duration abort_timeout = std::chrono::milliseconds(2000);        // ABORT never confirmed
   Duration final_status_timeout = std::chrono::milliseconds(500);  // STATUS after the last code
   Duration reset_hello_wait = std::chrono::milliseconds(1000);  // for the HELLO after a reset
