@@ -374,8 +374,7 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
         notice(Severity::kWarning, "start_held",
                "the controller started the job, but its link watchdog held it before the "
                "answer to START reached us; nothing was executed: resuming it");
-        const uint32_t capacity = hello_ ? hello_->queue_capacity : 0u;
-        start_job_acked(status.next_index, capacity - std::min<uint32_t>(capacity, status.queue_used), now);
+        start_job_acked(status.next_index, hello_ ? hello_->queue_capacity : 0u, now);  // queue empty
         if (status.state != ControllerState::kRunning) need_resume_ = true;
         return;
       }
