@@ -69,44 +69,7 @@ TEST(SessionSim, HeartbeatsKeepTheLineBusyAtLeastEvery100msDuringTheJob) {
   EXPECT_LE(worst, milliseconds(101));
 }
 
-class SessionSimLossy : public ::testing::TestWithParam<uint64_t> {};
-
-TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
-  const uint64_t seed = GetParam();
-  SimHarness sim(seed);
-  for (auto* f : {&sim.to_controller, &sim.to_host}) {
-    f->drop = 0.01;
-    f->corrupt = 1e-3;
-    f->duplicate = 1e-3;
-    f->garbage_per_ms = 1e-3;
-  }
-  const auto codes = make_codes(1500, seed);
-  RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 37)), sim, obs);
-  sim.run(s, 400'000);
-  ASSERT_TRUE(s.finished());
-  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
-  expect_exactly_once(sim.executed, codes);
-  EXPECT_GT(s.stats().rewinds + s.stats().timeouts, 0u) << "the faults must have bitten";
-  EXPECT_GT(s.stats().invalid_frames, 0u);
-}
-
-// Four seeds by default; AUTOSEAL_SEEDS=N sweeps seeds 1..N (a search for rare races, by hand).
-uint64_t lossy_seed_count() {
-  const char* text = std::getenv("AUTOSEAL_SEEDS");
-  const uint64_t n = text != nullptr ? std::strtoull(text, nullptr, 10) : 0;
-  return n > 0 ? n : 4;
-}
-INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Range<uint64_t>(1, lossy_seed_count() + 1));
-
-// Chaos: the lossy test's line, cut one way or both for up to 1.2 s at random moments (long
-// enough for the controller's watchdog), and the user pausing and resuming at random. The job
-// must end done with every index once, in order. (A sweep, AUTOSEAL_SEEDS=600, also shows the two
-// designed give-ups about once in 150 runs: every HELLO lost for the 3 s connect timeout, and a
-// PAUSE unanswered for 2 s around a cut, which ends the job with ABORT. The log says which.)
-class SessionSimChaos : public ::testing::TestWithParam<uint64_t> {};
-
-// Logs, with the simulated time, the test's events, sealsend's notices, the commands it sends and
+// Logs, with the simulated time, a test's events, sealsend's notices, the commands it sends and
 // the controller's states, for a failure's message.
 class ChaosLog : public RecordingObserver {
  public:
@@ -138,6 +101,44 @@ class ChaosLog : public RecordingObserver {
  private:
   SimHarness& sim_;
 };
+
+class SessionSimLossy : public ::testing::TestWithParam<uint64_t> {};
+
+TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
+  const uint64_t seed = GetParam();
+  SimHarness sim(seed);
+  for (auto* f : {&sim.to_controller, &sim.to_host}) {
+    f->drop = 0.01;
+    f->corrupt = 1e-3;
+    f->duplicate = 1e-3;
+    f->garbage_per_ms = 1e-3;
+  }
+  const auto codes = make_codes(1500, seed);
+  ChaosLog obs(sim);
+  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 37)), sim, obs);
+  sim.run(s, 400'000);
+  ASSERT_TRUE(s.finished());
+  ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message << "\n" << obs.text;
+  expect_exactly_once(sim.executed, codes);
+  EXPECT_GT(s.stats().rewinds + s.stats().timeouts, 0u) << "the faults must have bitten";
+  EXPECT_GT(s.stats().invalid_frames, 0u);
+}
+
+// Four seeds by default; AUTOSEAL_SEEDS=N sweeps seeds 1..N (a search for rare races, by hand).
+uint64_t lossy_seed_count() {
+  const char* text = std::getenv("AUTOSEAL_SEEDS");
+  const uint64_t n = text != nullptr ? std::strtoull(text, nullptr, 10) : 0;
+  return n > 0 ? n : 4;
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Range<uint64_t>(1, lossy_seed_count() + 1));
+
+// Chaos: the lossy test's line, cut one way or both for up to 1.2 s at random moments (long
+// enough for the controller's watchdog), and the user pausing and resuming at random. The job
+// must end done with every index once, in order. (A sweep, AUTOSEAL_SEEDS=600, also shows the two
+// designed give-ups about once in 150 runs: every HELLO lost for the 3 s connect timeout, and a
+// PAUSE unanswered for 2 s around a cut, which ends the job with ABORT. The log says which.)
+class SessionSimChaos : public ::testing::TestWithParam<uint64_t> {};
+
 
 TEST_P(SessionSimChaos, EveryIndexOnceInOrderWhateverTheLineAndTheUserDo) {
   const uint64_t seed = GetParam();
