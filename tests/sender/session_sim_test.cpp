@@ -250,6 +250,55 @@ Outcome run_into_reset(SimHarness& sim, ResetCause cause, bool hello_lost) {
   return s.outcome();
 }
 
+// A reset at a random point of a job on the lossy line: sealsend must stop with the reset's exit
+// code and tell the truth about what ran (exact when the new HELLO arrives, else a range that
+// holds the truth), and a resume from the truth completes the job with no index twice.
+class SessionSimLossyReset : public ::testing::TestWithParam<uint64_t> {};
+
+TEST_P(SessionSimLossyReset, TheReportHoldsTheTruthAndResumingCompletesOnce) {
+  const uint64_t seed = GetParam();
+  SimHarness sim(seed + 2000);
+  for (auto* f : {&sim.to_controller, &sim.to_host}) {
+    f->drop = 0.01;
+    f->corrupt = 1e-3;
+    f->duplicate = 1e-3;
+    f->garbage_per_ms = 1e-3;
+  }
+  const auto codes = make_codes(400, seed + 2000);
+  const uint32_t reset_after = 50 + static_cast<uint32_t>(seed * 7919 % 300);
+  bool reset_due = false;
+  sim.on_code_done = [&](const core::CodeDone& d) {
+    if (d.index + 1 == reset_after) reset_due = true;
+  };
+  ChaosLog obs(sim);
+  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 13)), sim, obs);
+  sim.run(first, 400'000, [&](uint64_t) {
+    if (reset_due) {
+      reset_due = false;
+      obs.add("reset");
+      sim.machine().reset(ResetCause::kSimulated);
+    }
+  });
+  ASSERT_TRUE(first.finished());
+  ASSERT_EQ(first.outcome().code, ExitCode::kControllerReset) << first.outcome().message << "\n" << obs.text;
+  const auto truth = static_cast<uint32_t>(sim.executed.size());
+  const Outcome& o = first.outcome();
+  if (o.done_index_exact) {
+    EXPECT_EQ(o.done_index, truth) << o.message;
+  } else {
+    EXPECT_LE(o.done_index, truth) << o.message;
+    EXPECT_GE(o.acked_index, truth) << o.message;
+  }
+  sim.on_code_done = nullptr;
+  ChaosLog obs2(sim);
+  StreamSession second(Job{codes, truth, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 13 + 100)), sim, obs2);
+  sim.run(second, 400'000);
+  ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message << "\n" << obs2.text;
+  expect_exactly_once(sim.executed, codes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossyReset, ::testing::Range<uint64_t>(1, lossy_seed_count() + 1));
+
 TEST(SessionSim, ResetWhoseHelloIsLostIsStillReportedExactly) {
   SimHarness sim(8);
   const Outcome outcome = run_into_reset(sim, ResetCause::kSimulated, true);
