@@ -7,16 +7,22 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 
+# Finding, choosing and configuring the port: a library of its own, so that tests can check how
+# `--port auto` chooses without a USB device.
+add_library(sealsend_ports STATIC src/serial_port.cpp)
+target_include_directories(sealsend_ports PUBLIC src)
+target_link_libraries(sealsend_ports PUBLIC PkgConfig::SERIALPORT)
+autoseal_warnings(sealsend_ports)
+
 add_executable(sealsend
   src/main.cpp
   src/dry_run.cpp
   src/job_runner.cpp
   src/reporter.cpp
-  src/serial_port.cpp
 )
 target_link_libraries(sealsend PRIVATE
-  autoseal_sender autoseal_codes_file CLI11::CLI11 Boost::headers nlohmann_json::nlohmann_json
-  PkgConfig::SERIALPORT)
+  sealsend_ports autoseal_sender autoseal_codes_file CLI11::CLI11 Boost::headers
+  nlohmann_json::nlohmann_json)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
 # inside Boost.Asio's scheduler after inlining; only these two translation units include them.

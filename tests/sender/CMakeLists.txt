@@ -8,6 +8,14 @@ target_link_libraries(sender_unit_tests PRIVATE autoseal_sender autoseal_sim GTe
 autoseal_warnings(sender_unit_tests)
 gtest_discover_tests(sender_unit_tests DISCOVERY_TIMEOUT 30)
 
+# How `--port auto` chooses (no USB device needed).
+if(TARGET sealsend_ports)
+  add_executable(port_choice_tests port_choice_test.cpp)
+  target_link_libraries(port_choice_tests PRIVATE sealsend_ports GTest::gtest_main)
+  autoseal_warnings(port_choice_tests)
+  gtest_discover_tests(port_choice_tests DISCOVERY_TIMEOUT 30)
+endif()
+
 # Integration: the sealsend program against sealsim over a real pty (and against nothing).
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)

@@ -94,6 +94,27 @@ TEST(SealsendCli, DryRunChecksTheFileAndShowsTheFramesWithoutAPort) {
   EXPECT_TRUE(contains(r.out, "nothing was sent"));
 }
 
+// libserialport's real listing of this machine's ports (nothing is opened): the JSON names each
+// port and whether it looks like the controller, and the plain list has a line per port.
+TEST(SealsendCli, ListShowsThisMachinesPortsInBothForms) {
+  TempDir dir;
+  const SendResult json = run_sealsend(dir, {"--list", "--json"}, seconds(10));
+  ASSERT_EQ(json.code, 0) << json.err;
+  const auto event = nlohmann::json::parse(json.out, nullptr, false);
+  ASSERT_TRUE(event.is_object()) << json.out;
+  EXPECT_EQ(event.value("event", ""), "ports");
+  ASSERT_TRUE(event["ports"].is_array()) << json.out;
+  const SendResult plain = run_sealsend(dir, {"--list"}, seconds(10));
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  if (event["ports"].empty()) {
+    EXPECT_TRUE(contains(plain.out, "no serial ports found")) << plain.out;
+  }
+  for (const auto& port : event["ports"]) {
+    ASSERT_TRUE(port["likely_controller"].is_boolean()) << port.dump();
+    EXPECT_TRUE(contains(plain.out, port.value("name", "?"))) << plain.out;
+  }
+}
+
 TEST(SealsendCli, APortThatDoesNotExistIsExit3) {
   TempDir dir;
   write_codes(dir.file("c.txt"), 10, 1);

@@ -18,7 +18,9 @@ namespace {
 
 std::string sys_error() { return std::strerror(errno); }
 
-bool likely_vid_pid(int vid, int pid) {
+}  // namespace
+
+bool likely_controller_usb(int vid, int pid) {
   switch (vid) {
     case 0x2341:  // Arduino
     case 0x2A03:  // Arduino.org
@@ -33,6 +35,8 @@ bool likely_vid_pid(int vid, int pid) {
       return false;
   }
 }
+
+namespace {
 
 speed_t termios_speed(uint32_t baud) {
   switch (baud) {
@@ -77,7 +81,7 @@ std::vector<PortInfo> list_ports() {
         info.serial = str_or_empty(sp_get_port_usb_serial(p));
         info.manufacturer = str_or_empty(sp_get_port_usb_manufacturer(p));
         info.product = str_or_empty(sp_get_port_usb_product(p));
-        info.likely_controller = likely_vid_pid(vid, pid);
+        info.likely_controller = likely_controller_usb(vid, pid);
         break;
       }
       case SP_TRANSPORT_BLUETOOTH: info.transport = "bluetooth"; break;
@@ -89,8 +93,9 @@ std::vector<PortInfo> list_ports() {
   return ports;
 }
 
-std::string find_controller_port() {
-  const std::vector<PortInfo> ports = list_ports();
+std::string find_controller_port() { return choose_controller_port(list_ports()); }
+
+std::string choose_controller_port(const std::vector<PortInfo>& ports) {
   std::vector<const PortInfo*> candidates;
   for (const PortInfo& p : ports) {
     if (p.likely_controller) candidates.push_back(&p);

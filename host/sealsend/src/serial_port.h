@@ -33,7 +33,12 @@ struct PortInfo {
 
 std::vector<PortInfo> list_ports();
 
+// A USB VID:PID of Arduino boards or of the USB-serial chips their clones use.
+bool likely_controller_usb(int vid, int pid);
+
 // The one likely controller, or PortError naming the candidates (or every port when none fits).
+std::string choose_controller_port(const std::vector<PortInfo>& ports);
+// choose_controller_port(list_ports()): `--port auto`.
 std::string find_controller_port();
 
 // An open, configured port. The file descriptor stays owned by this object.
