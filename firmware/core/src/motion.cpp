@@ -17,20 +17,21 @@ int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
 int32_t abs32(int32_t a) { return a < 0 ? -a : a; }
 int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-// v_limit^2 + 2 * a * distance, saturated: the top speed now that still allows slowing to
-// v_limit over `distance`.
-int32_t reachable_speed(int32_t v_limit, int32_t accel, int32_t distance) {
-  if (distance < 0) distance = 0;
-  const uint32_t v2 = static_cast<uint32_t>(v_limit) * static_cast<uint32_t>(v_limit);
-  const uint32_t room = UINT32_MAX - v2;
+uint32_t square_saturated(int32_t v) {
+  const uint32_t u = static_cast<uint32_t>(v < 0 ? 0 : v);
+  return u > 0xFFFFu ? UINT32_MAX : u * u;
+}
+
+// 2 * a * distance, saturated: the squared speed shed braking at `accel` over `distance`.
+uint32_t braking_room(int32_t accel, int32_t distance) {
+  if (distance <= 0) return 0;
   const uint32_t a2 = 2u * static_cast<uint32_t>(accel);
   const uint32_t d = static_cast<uint32_t>(distance);
   // Small operands cannot overflow the product: skip the (slow, on the AVR) division check.
-  const bool small = a2 <= 0xFFu && d <= 0xFFFFFFu;  // a product below 2^32
-  const uint32_t brake = small ? (a2 * d > room ? room : a2 * d)
-                               : ((a2 != 0 && d > room / a2) ? room : a2 * d);
-  return static_cast<int32_t>(isqrt32(v2 + brake));
+  if (a2 <= 0xFFu && d <= 0xFFFFFFu) return a2 * d;  // a product below 2^32
+  return (a2 != 0 && d > UINT32_MAX / a2) ? UINT32_MAX : a2 * d;
 }
+
 
 }  // namespace
 
@@ -98,19 +99,31 @@ void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool st
   if (stop) {
     speed_q8_ = max32(speed_q8_ - config.accel_q8, 0);
   } else {
-    int32_t allowed = config.cruise_speed_q8;
+    // The lowest of the speeds each boundary in view allows, compared squared: the square root
+    // is monotonic, so one root of the smallest square is the smallest root (exactly, in
+    // integers), and a boundary whose braking room alone is above that smallest square, like
+    // every one after it, cannot lower it.
+    uint32_t allowed2 = square_saturated(config.cruise_speed_q8);
     int32_t distance = segment_length_q8(current) - progress_q8_;
     DirectionCode previous = current;
     uint8_t seen = 1;
     for (uint32_t next = index_ + 1;; ++next, ++seen) {
+      const uint32_t brake = braking_room(config.accel_q8, distance);
+      if (brake >= allowed2) break;
       const bool available = next < available_end && seen < kLookahead;
       const DirectionCode following = available ? queue.at(next) : DirectionCode::kStop;
       const int32_t limit = available ? junction_speed_limit(previous, following, config) : 0;
-      allowed = min32(allowed, reachable_speed(limit, config.accel_q8, distance));
+      // limit^2 + 2 * a * distance, saturated: the square of the top speed now that still
+      // allows slowing to `limit` over `distance`.
+      const uint32_t v2 = square_saturated(limit);
+      const uint32_t reachable2 = brake > UINT32_MAX - v2 ? UINT32_MAX : v2 + brake;
+      if (reachable2 < allowed2) allowed2 = reachable2;
       if (!available) break;
       distance += segment_length_q8(following);
       previous = following;
     }
+    int32_t allowed = static_cast<int32_t>(isqrt32(allowed2));
+    allowed = min32(allowed, config.cruise_speed_q8);
     allowed = max32(allowed, config.min_speed_q8);
     speed_q8_ = min32(speed_q8_ + config.accel_q8, allowed);
   }
