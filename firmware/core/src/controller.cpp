@@ -531,10 +531,15 @@ bool Controller::code_reached(uint32_t index, LatticePoint target, bool settle) 
   const int32_t direction[2] = {d.dx, d.dy};
   const int32_t next_direction[2] = {next.dx, next.dy};
   const int32_t speed[2] = {servo_x_.velocity_q8(), servo_y_.velocity_q8()};
+  // The job's last code lands within half the tolerance at a quarter of the settle speed: the
+  // motors go off right after it, and a closed path must end where it began.
+  const uint8_t last = index + 1 == end_index_ ? 1 : 0;
+  const int32_t settle_tolerance = config_.tolerance_counts >> last;
+  const int32_t settle_speed_q8 = config_.settle_speed_counts << (8 - 2 * last);
   for (int axis = 0; axis < 2; ++axis) {
     if (settle) {
-      if (abs32(error[axis]) > config_.tolerance_counts) return false;
-      if (abs32(speed[axis]) > config_.settle_speed_counts * 256) return false;
+      if (abs32(error[axis]) > settle_tolerance) return false;
+      if (abs32(speed[axis]) > settle_speed_q8) return false;
     } else if (direction[axis] != 0) {
       // A moving axis has reached its target, or passed it.
       if (error[axis] * direction[axis] < -config_.tolerance_counts) return false;
