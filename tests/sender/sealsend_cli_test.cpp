@@ -206,17 +206,9 @@ TEST(SealsendSim, CtrlCMidJobAbortsConfirmsMotorsOffAndExits130) {
   TempDir dir;
   write_codes(dir.file("job.txt"), 3000, 9);
   Sealsim sim(dir, {"--speed", "10", "--seed", "9", "--trace", dir.file("trace.csv")});
-  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(30),
-                             [](Child& child) {
-                               std::this_thread::sleep_for(seconds(3));
-                               child.signal(SIGINT);
-                             });
-  ASSERT_EQ(r.code, 130) << r.err;
-  const auto summary = summary_of(r.out);
-  EXPECT_TRUE(summary.value("motors_off_confirmed", false)) << r.out;
-  const uint32_t done = summary.value("done_index", 0u);
-  EXPECT_GT(done, 0u);
-  EXPECT_LT(done, 3000u);
+  uint32_t done = 0;
+  const SendResult r = ctrl_c_mid_job(dir, sim.pty(), 3000, seconds(3), &done);
+  ASSERT_EQ(r.code, 130);
   EXPECT_LT(r.seconds, 6.0);
   // Nothing runs after the abort: the trace does not grow while we wait.
   std::this_thread::sleep_for(seconds(1));

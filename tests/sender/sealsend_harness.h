@@ -196,6 +196,26 @@ inline void expect_each_index_once(const std::vector<TraceRow>& trace, const std
   for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
 }
 
+// sealsend on `pty` streaming the `codes`-code job in dir/job.txt, Ctrl-C (SIGINT) after `after`:
+// exit 130 with the motors confirmed off part way through. Returns the run and, in *done, the
+// index below which codes were executed.
+inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uint32_t codes,
+                                 std::chrono::milliseconds after, uint32_t* done) {
+  *done = 0;
+  SendResult r = run_sealsend(dir, {"--port", pty, "--json", dir.file("job.txt")}, seconds(30),
+                              [after](Child& child) {
+                                std::this_thread::sleep_for(after);
+                                child.signal(SIGINT);
+                              });
+  EXPECT_EQ(r.code, 130) << r.err;
+  const auto summary = summary_of(r.out);
+  EXPECT_TRUE(summary.value("motors_off_confirmed", false)) << r.out;
+  *done = summary.value("done_index", 0u);
+  EXPECT_GT(*done, 0u);
+  EXPECT_LT(*done, codes);
+  return r;
+}
+
 inline bool contains(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
 }

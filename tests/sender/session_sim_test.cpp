@@ -107,12 +107,7 @@ class SessionSimLossy : public ::testing::TestWithParam<uint64_t> {};
 TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
   const uint64_t seed = GetParam();
   SimHarness sim(seed);
-  for (auto* f : {&sim.to_controller, &sim.to_host}) {
-    f->drop = 0.01;
-    f->corrupt = 1e-3;
-    f->duplicate = 1e-3;
-    f->garbage_per_ms = 1e-3;
-  }
+  sim.make_lossy();
   const auto codes = make_codes(1500, seed);
   ChaosLog obs(sim);
   StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 37)), sim, obs);
@@ -139,16 +134,10 @@ INSTANTIATE_TEST_SUITE_P(Seeds, SessionSimLossy, ::testing::Range<uint64_t>(1, l
 // PAUSE unanswered for 2 s around a cut, which ends the job with ABORT. The log says which.)
 class SessionSimChaos : public ::testing::TestWithParam<uint64_t> {};
 
-
 TEST_P(SessionSimChaos, EveryIndexOnceInOrderWhateverTheLineAndTheUserDo) {
   const uint64_t seed = GetParam();
   SimHarness sim(seed + 1000);
-  for (auto* f : {&sim.to_controller, &sim.to_host}) {
-    f->drop = 0.01;
-    f->corrupt = 1e-3;
-    f->duplicate = 1e-3;
-    f->garbage_per_ms = 1e-3;
-  }
+  sim.make_lossy();
   const auto codes = make_codes(600, seed + 1000);
   ChaosLog obs(sim);
   StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 11)), sim, obs);
@@ -258,12 +247,7 @@ class SessionSimLossyReset : public ::testing::TestWithParam<uint64_t> {};
 TEST_P(SessionSimLossyReset, TheReportHoldsTheTruthAndResumingCompletesOnce) {
   const uint64_t seed = GetParam();
   SimHarness sim(seed + 2000);
-  for (auto* f : {&sim.to_controller, &sim.to_host}) {
-    f->drop = 0.01;
-    f->corrupt = 1e-3;
-    f->duplicate = 1e-3;
-    f->garbage_per_ms = 1e-3;
-  }
+  sim.make_lossy();
   const auto codes = make_codes(400, seed + 2000);
   const uint32_t reset_after = 50 + static_cast<uint32_t>(seed * 7919 % 300);
   bool reset_due = false;

@@ -97,6 +97,17 @@ class SimHarness : public LinkWriter {
 
   sim::SimMachine& machine() { return machine_; }
 
+  // The noisy line, both ways: 1% of bytes dropped, 1e-3 flipped and 1e-3 doubled, and a
+  // 16-byte garbage burst about once a second.
+  void make_lossy() {
+    for (LineFaults* f : {&to_controller, &to_host}) {
+      f->drop = 0.01;
+      f->corrupt = 1e-3;
+      f->duplicate = 1e-3;
+      f->garbage_per_ms = 1e-3;
+    }
+  }
+
   LineFaults to_controller;
   LineFaults to_host;
   std::vector<Executed> executed;
