@@ -32,7 +32,6 @@ uint32_t braking_room(int32_t accel, int32_t distance) {
   return (a2 != 0 && d > UINT32_MAX / a2) ? UINT32_MAX : a2 * d;
 }
 
-
 }  // namespace
 
 uint32_t isqrt32(uint32_t value) {
