@@ -45,7 +45,8 @@ void print_in_process() {
   const double ack_size = static_cast<double>(
       encode_message(AckMsg{1, 0, ControllerState::kRunning, 0, 0, 0}, 0, wire, sizeof wire) + 1);
   const uint64_t hb_frames = st.heartbeats;
-  const double keepalive = static_cast<double>(hb_frames) * (hb_size + ack_size);
+  const double keepalive =
+      static_cast<double>(st.tx_heartbeat_bytes) + static_cast<double>(hb_frames) * ack_size;
   const double stream = static_cast<double>(st.tx_bytes + st.rx_bytes) - keepalive;
   const double codes_per_s = static_cast<double>(kCodes) / seconds;
   std::printf("  of which the keepalive, heartbeats and their ACKs: %llu x (%.0f + %.0f) B = %.3f B "
@@ -57,15 +58,18 @@ void print_in_process() {
   std::printf("  floor of any keepalive for a 500 ms watchdog at %.1f codes/s: 2 x %.0f B/s = %.2f B "
               "per code\n",
               codes_per_s, hb_size, 2.0 * hb_size / codes_per_s);
-  std::printf("  frames sent:");
-  for (uint8_t t = 1; t < 16; ++t) {
-    if (st.tx_by_type[t]) std::printf(" %s %llu", message_type_name(t), static_cast<unsigned long long>(st.tx_by_type[t]));
-  }
-  std::printf("\n  frames received:");
-  for (uint8_t t = 1; t < 16; ++t) {
-    if (st.rx_by_type[t]) std::printf(" %s %llu", message_type_name(static_cast<uint8_t>(0x80 | t)), static_cast<unsigned long long>(st.rx_by_type[t]));
-  }
-  std::printf("\n");
+  // Frame counts by type; the stats index both directions by the type's low nibble.
+  const auto print_frames = [](const char* what, const auto& by_type, uint8_t direction_bit) {
+    std::printf("  %s:", what);
+    for (uint8_t t = 1; t < 16; ++t) {
+      if (by_type[t] == 0) continue;
+      std::printf(" %s %llu", message_type_name(static_cast<uint8_t>(direction_bit | t)),
+                  static_cast<unsigned long long>(by_type[t]));
+    }
+    std::printf("\n");
+  };
+  print_frames("frames sent", st.tx_by_type, 0x00);
+  print_frames("frames received", st.rx_by_type, 0x80);
   std::printf("  retransmitted codes %llu, underruns after first fill %u\n",
               static_cast<unsigned long long>(st.codes_retransmitted),
               s.last_status() ? s.last_status()->underruns : 9999u);
