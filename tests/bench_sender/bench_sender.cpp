@@ -13,8 +13,9 @@
 #include <string>
 
 #include "../sender/process.h"
-#include "../sender/sim_harness.h"
 #include "autoseal/messages.h"
+#include "autoseal/testing/recording_observer.h"
+#include "autoseal/testing/simulated_line.h"
 
 using namespace autoseal;
 using namespace autoseal::sender;

@@ -4,7 +4,7 @@ add_executable(sender_unit_tests
   rtt_estimator_test.cpp
   session_sim_test.cpp
 )
-target_link_libraries(sender_unit_tests PRIVATE autoseal_sender autoseal_sim GTest::gtest_main)
+target_link_libraries(sender_unit_tests PRIVATE autoseal_test_host GTest::gtest_main)
 autoseal_warnings(sender_unit_tests)
 gtest_discover_tests(sender_unit_tests DISCOVERY_TIMEOUT 30)
 

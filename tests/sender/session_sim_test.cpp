@@ -8,19 +8,19 @@
 #include <optional>
 #include <random>
 
-#include "sim_harness.h"
+#include "autoseal/testing/recording_observer.h"
+#include "autoseal/testing/simulated_line.h"
 
 namespace autoseal::sender {
 namespace {
 
-using testing::Executed;
 using testing::make_codes;
 using testing::RecordingObserver;
 using testing::SimHarness;
 using std::chrono::milliseconds;
 
 // Every index of [first, end) exactly once, in order, each with the file's code.
-void expect_exactly_once(const std::vector<Executed>& executed, const std::vector<DirectionCode>& codes,
+void expect_exactly_once(const std::vector<core::CodeDone>& executed, const std::vector<DirectionCode>& codes,
                          uint32_t first = 0) {
   ASSERT_EQ(executed.size(), codes.size() - first);
   for (size_t i = 0; i < executed.size(); ++i) {

@@ -1,14 +1,21 @@
-// Runs a StreamSession against the real firmware core on sim::SimMachine in simulated time, with
-// optional byte faults on either direction: deterministic, so every test is repeatable.
+// The serial line between the real sender (sender::StreamSession) and a simulated machine in the
+// same process, in simulated time: the firmware core on the host (sim::SimMachine) or the real
+// image in simavr (sim::AvrMachine). Each simulated millisecond the machine steps, what it sent
+// reaches the session and the session's timers run, with its TimePoints taken from the machine's
+// clock; optional byte faults on either direction. Deterministic, so every test is repeatable.
+// Not a sender: the session is host/sender's, unchanged.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <random>
-#include <string>
+#include <span>
+#include <utility>
 #include <vector>
 
+#include "autoseal/core/controller.h"
+#include "autoseal/direction_code.h"
 #include "autoseal/sender/session.h"
 #include "autoseal/sim/sim_config.h"
 #include "autoseal/sim/sim_machine.h"
@@ -23,68 +30,59 @@ struct LineFaults {
   bool cut = false;      // nothing passes
 };
 
-struct Executed {
-  uint32_t index;
-  DirectionCode code;
-  uint32_t session_id;
-};
-
-// Records every notice and the outcome; counts frames written per type.
-class RecordingObserver : public SessionObserver {
+// `Machine` is any simulated machine with step(), host_write(data, size), host_read(),
+// elapsed_ms() and set_code_done(fn): sim::SimMachine and sim::AvrMachine. The line owns it.
+template <typename Machine>
+class SimulatedLine : public LinkWriter {
  public:
-  void on_notice(Severity, const char* kind, const std::string& text) override {
-    notices.push_back(std::string(kind) + ": " + text);
-  }
-  void on_finished(const Outcome& o) override { finished.push_back(o); }
-  void on_frame_sent(uint8_t type, uint8_t, std::span<const uint8_t>) override {
-    sent_types.push_back(type);
-  }
-  bool saw_notice(const std::string& kind) const {
-    for (const auto& n : notices) {
-      if (n.rfind(kind + ":", 0) == 0) return true;
-    }
-    return false;
-  }
-  std::vector<std::string> notices;
-  std::vector<Outcome> finished;
-  std::vector<uint8_t> sent_types;
-};
-
-class SimHarness : public LinkWriter {
- public:
-  explicit SimHarness(uint64_t seed = 1, uint32_t baud = 115200)
-      : machine_(sim::SimConfig{}.plant, sim::SimConfig{}.controller, baud, seed), random_(seed) {
+  // `seed` drives the line's faults; the rest builds the machine.
+  template <typename... MachineArgs>
+  explicit SimulatedLine(uint64_t seed, MachineArgs&&... machine_args)
+      : machine_(std::forward<MachineArgs>(machine_args)...), random_(seed) {
     machine_.set_code_done([this](const core::CodeDone& d) {
-      executed.push_back({d.index, d.code, machine_.controller().session_id()});
+      executed.push_back(d);
       if (on_code_done) on_code_done(d);
     });
   }
+  SimulatedLine(const SimulatedLine&) = delete;  // the machine reports to this line
+  SimulatedLine& operator=(const SimulatedLine&) = delete;
 
   // LinkWriter: host -> controller, through the faults.
   void write(std::span<const uint8_t> bytes) override {
     write_times.push_back(now());
     std::vector<uint8_t> out;
     apply(to_controller, bytes, out);
-    machine_.host_write(out);
+    machine_.host_write(out.data(), out.size());
   }
 
+  // The session's clock: the machine's simulated milliseconds.
   TimePoint now() const { return TimePoint{} + std::chrono::milliseconds(machine_.elapsed_ms()); }
 
+  // One simulated millisecond: the machine steps, `each_ms` runs (to inject events), the bytes it
+  // sent reach the session (through the faults) and the session's timers run if due.
+  void step(StreamSession& session, const std::function<void()>& each_ms = {}) {
+    if (session.phase() == Phase::kNotStarted) session.begin(now());
+    machine_.step();
+    if (each_ms) each_ms();
+    std::vector<uint8_t> in = machine_.host_read();
+    std::vector<uint8_t> out;
+    apply(to_host, in, out);
+    if (random_chance(to_host.garbage_per_ms)) add_garbage(out);
+    if (!out.empty()) session.on_bytes(out, now());
+    if (!session.finished() && now() >= session.next_deadline()) session.service(now());
+  }
+
   // Runs the session until it finishes or `limit_ms` of simulated time pass. `each_ms` runs
-  // once per millisecond before the session sees time (to inject events).
+  // once per millisecond, with the milliseconds since this call, before the session sees time.
   void run(StreamSession& session, uint64_t limit_ms,
            const std::function<void(uint64_t ms)>& each_ms = {}) {
     const uint64_t start = machine_.elapsed_ms();
-    if (session.phase() == Phase::kNotStarted) session.begin(now());
     while (!session.finished() && machine_.elapsed_ms() - start < limit_ms) {
-      machine_.step();
-      if (each_ms) each_ms(machine_.elapsed_ms() - start);
-      std::vector<uint8_t> in = machine_.host_read();
-      std::vector<uint8_t> out;
-      apply(to_host, in, out);
-      if (random_chance(to_host.garbage_per_ms)) add_garbage(out);
-      if (!out.empty()) session.on_bytes(out, now());
-      if (!session.finished() && now() >= session.next_deadline()) session.service(now());
+      if (each_ms) {
+        step(session, [&] { each_ms(machine_.elapsed_ms() - start); });
+      } else {
+        step(session);
+      }
     }
   }
   // Lets the machine run on its own (no host) for `ms`.
@@ -95,7 +93,8 @@ class SimHarness : public LinkWriter {
     }
   }
 
-  sim::SimMachine& machine() { return machine_; }
+  Machine& machine() { return machine_; }
+  const Machine& machine() const { return machine_; }
 
   // The noisy line, both ways: 1% of bytes dropped, 1e-3 flipped and 1e-3 doubled, and a
   // 16-byte garbage burst about once a second.
@@ -110,7 +109,7 @@ class SimHarness : public LinkWriter {
 
   LineFaults to_controller;
   LineFaults to_host;
-  std::vector<Executed> executed;
+  std::vector<core::CodeDone> executed;  // every code the controller completed, in order
   std::vector<TimePoint> write_times;
   std::function<void(const core::CodeDone&)> on_code_done;
 
@@ -132,8 +131,16 @@ class SimHarness : public LinkWriter {
     }
   }
 
-  sim::SimMachine machine_;
+  Machine machine_;
   std::mt19937_64 random_;
+};
+
+// The firmware core on the host with the default plant and controller, `seed` for both the
+// machine and the line: what most session tests run against.
+class SimHarness : public SimulatedLine<sim::SimMachine> {
+ public:
+  explicit SimHarness(uint64_t seed = 1, uint32_t baud = 115200)
+      : SimulatedLine(seed, sim::SimConfig{}.plant, sim::SimConfig{}.controller, baud, seed) {}
 };
 
 // A reproducible job: a wandering path of all nine codes.

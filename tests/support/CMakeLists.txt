@@ -1,0 +1,7 @@
+# tests/support/: the host end the tests share, always the real sender library (host/sender's
+# StreamSession): in process against a simulated machine in simulated time (simulated_line.h),
+# or over a pseudo-tty against a sealsim process in wall-clock time (pty_line.h).
+add_library(autoseal_test_host STATIC src/pty_line.cpp)
+target_include_directories(autoseal_test_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(autoseal_test_host PUBLIC autoseal_sender autoseal_sim)
+autoseal_warnings(autoseal_test_host)
