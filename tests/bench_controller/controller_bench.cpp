@@ -1,7 +1,8 @@
 // Benchmark (not a test): runs the paper-sized closed contour (1016 codes) through the firmware
-// core on the simulated plant, streamed over the protocol, once with blended motion and once
-// stop-and-go per code (the paper's controller: each code drives the motors, stops, then the
-// next). Prints cycle time, contour error, and the ratio to the physical bound.
+// core on the simulated plant, streamed over the protocol by the real sender library
+// (StreamSession, in simulated time), once with blended motion and once stop-and-go per code (the
+// paper's controller: each code drives the motors, stops, then the next). Prints cycle time,
+// contour error, and the ratio to the physical bound.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,10 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "autoseal/sim/job_client.h"
 #include "autoseal/sim/reference_paths.h"
 #include "autoseal/sim/sim_config.h"
 #include "autoseal/sim/sim_machine.h"
+#include "autoseal/testing/recording_observer.h"
+#include "autoseal/testing/simulated_line.h"
 
 namespace {
 
@@ -47,9 +49,13 @@ double contour_error(const std::vector<autoseal::sim::StepPoint>& path, double s
 }
 
 Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::DirectionCode>& codes) {
-  autoseal::sim::SimMachine machine(config.plant, config.controller, 115200, 1);
-  autoseal::sim::JobClient client(
-      [&](const uint8_t* d, size_t n) { machine.host_write(d, n); }, codes);
+  autoseal::sender::testing::SimulatedLine<autoseal::sim::SimMachine> line(
+      1, config.plant, config.controller, uint32_t{115200}, uint64_t{1});
+  autoseal::sender::testing::RecordingObserver observer;
+  autoseal::sender::StreamSession session(
+      autoseal::sender::Job{codes, 0, config.controller.step_um / 1000.0},
+      autoseal::sender::SessionOptions{}, line, observer);
+  const auto& machine = line.machine();
   const auto path = autoseal::sim::lattice_points(codes);
   const double step_mm = config.controller.step_um / 1000.0;
   const double counts_per_mm = config.plant.x.counts_per_rev / config.plant.x.lead_mm;
@@ -58,12 +64,7 @@ Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::Dire
   uint64_t samples = 0;
   uint64_t start_ms = 0;
   bool started = false;
-  const uint64_t limit_ms = 3'600'000;
-  while (!client.done() && !client.failed() && machine.elapsed_ms() < limit_ms) {
-    const auto bytes = machine.host_read();
-    client.on_bytes(bytes.data(), bytes.size());
-    client.poll(machine.elapsed_ms());
-    machine.step();
+  line.run(session, 3'600'000, [&](uint64_t) {
     const auto& c = machine.controller();
     if (!started && c.state() == autoseal::ControllerState::kRunning) {
       started = true;
@@ -78,9 +79,9 @@ Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::Dire
       ++samples;
       r.underruns = c.underruns();
     }
-  }
-  r.ok = client.done();
-  r.error = client.failed() ? client.error() : (r.ok ? "" : "timed out");
+  });
+  r.ok = session.finished() && session.outcome().code == autoseal::sender::ExitCode::kDone;
+  r.error = session.finished() ? (r.ok ? "" : session.outcome().message) : "timed out";
   r.cycle_s = static_cast<double>(machine.elapsed_ms() - start_ms) / 1000.0;
   r.rms_contour_mm = samples ? std::sqrt(sum2 / static_cast<double>(samples)) : 0;
   const auto& c = machine.controller();

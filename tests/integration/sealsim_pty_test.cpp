@@ -1,7 +1,7 @@
-// Integration over a real pseudo-tty: start sealsim, talk to it with the common/ codec through
-// the slave device, run a few hundred codes, then check sealsim's trace: every index executed
-// once, in order. Simulated time runs fast (--speed); every wait has a generous wall-clock bound
-// and the child is always killed.
+// Integration over a real pseudo-tty: start sealsim, stream a few hundred codes to it through the
+// slave device with the real sender library (StreamSession on tests/support's PtyLine), then check
+// sealsim's trace: every index executed once, in order. Simulated time runs fast (--speed); every
+// wait has a generous wall-clock bound and the child is always killed.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -21,12 +21,17 @@
 
 #include <gtest/gtest.h>
 
-#include "autoseal/sim/job_client.h"
+#include "autoseal/sender/session.h"
 #include "autoseal/sim/reference_paths.h"
+#include "autoseal/testing/pty_line.h"
+#include "autoseal/testing/recording_observer.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
+namespace sender = autoseal::sender;
+using sender::testing::PtyLine;
+using sender::testing::RecordingObserver;
 
 // sealsim as a child process; killed and reaped on destruction whatever happened.
 class SealsimProcess {
@@ -139,55 +144,39 @@ std::string temp_path(const std::string& name) {
   return (std::string(::testing::TempDir()) + "/autoseal_" + std::to_string(getpid()) + "_" + name);
 }
 
+// sealsim's --speed in these tests. The session's heartbeats come as often in simulated time as
+// sealsend's 100 ms do on the real robot, so the controller's link watchdog (500 ms simulated,
+// 25 ms of wall time) sees the line as a robot would and the job streams instead of holding.
+constexpr int kSpeed = 20;
+
+sender::SessionOptions session_options(uint8_t first_seq) {
+  sender::SessionOptions options;
+  options.first_seq = first_seq;
+  options.timing.heartbeat_interval = std::chrono::milliseconds(100) / kSpeed;
+  return options;
+}
+
 struct JobResult {
   bool done = false;
   std::string error;
-  autoseal::sim::JobClientStats stats;
+  sender::SessionStats stats;
 };
 
-// Runs the codes through the pty at `path` until the client is done or `timeout` passes.
+// Runs the codes through the pty at `path` until the session finishes or `timeout` passes.
 JobResult run_job(const std::string& path, const std::vector<autoseal::DirectionCode>& codes,
                   std::chrono::milliseconds timeout) {
   JobResult result;
-  const int fd = open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-  if (fd < 0) {
-    result.error = "cannot open " + path;
+  PtyLine line(path);
+  if (!line.is_open()) {
+    result.error = line.error();
     return result;
   }
-  termios t{};
-  tcgetattr(fd, &t);
-  cfmakeraw(&t);
-  tcsetattr(fd, TCSANOW, &t);
-  autoseal::sim::JobClient client(
-      [fd](const uint8_t* data, size_t size) {
-        while (size > 0) {
-          const ssize_t n = write(fd, data, size);
-          if (n < 0 && errno == EAGAIN) {
-            pollfd p{fd, POLLOUT, 0};
-            poll(&p, 1, 10);
-            continue;
-          }
-          if (n <= 0) return;  // sealsim is gone: the job times out and the test says so
-          data += n;
-          size -= static_cast<size_t>(n);
-        }
-      },
-      codes);
-  client.retransmit_ms = 100;
-  const auto start = Clock::now();
-  uint8_t buf[1024];
-  while (!client.done() && !client.failed() && Clock::now() - start < timeout) {
-    pollfd p{fd, POLLIN, 0};
-    poll(&p, 1, 5);
-    const ssize_t n = read(fd, buf, sizeof buf);
-    if (n > 0) client.on_bytes(buf, static_cast<size_t>(n));
-    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
-    client.poll(static_cast<uint64_t>(ms.count()));
-  }
-  close(fd);
-  result.done = client.done();
-  result.error = client.failed() ? client.error() : (client.done() ? "" : "timed out");
-  result.stats = client.stats();
+  RecordingObserver observer;
+  sender::StreamSession session(sender::Job{codes, 0, 1.25}, session_options(1), line, observer);
+  const bool finished = line.run(session, timeout);
+  result.done = finished && session.outcome().code == sender::ExitCode::kDone;
+  result.error = !finished ? "timed out" : result.done ? "" : session.outcome().message;
+  result.stats = session.stats();
   return result;
 }
 
@@ -195,7 +184,7 @@ constexpr auto kStartTimeout = std::chrono::seconds(10);
 constexpr auto kJobTimeout = std::chrono::seconds(30);
 
 std::vector<std::string> base_args(const std::string& trace, const std::string& link) {
-  return {"--speed", "20", "--seed", "7", "--trace", trace, "--link", link, "--exit-after-job"};
+  return {"--speed", std::to_string(kSpeed), "--seed", "7", "--trace", trace, "--link", link, "--exit-after-job"};
 }
 
 TEST(SealsimPty, RunsAJobAndTracesEveryIndexOnceInOrder) {
@@ -263,7 +252,11 @@ TEST(SealsimPty, SurvivesInjectedLinkFaults) {
   EXPECT_EQ(sim.output().find("injected to controller: corrupted 0, dropped 0, duplicated 0, bursts 0"),
             std::string::npos)
       << sim.output();
-  EXPECT_GT(job.stats.retransmits + job.stats.naks + job.stats.corrupt_replies, 0u);
+  uint64_t naks = 0;
+  for (const uint64_t n : job.stats.naks) naks += n;
+  EXPECT_GT(job.stats.code_frames_retransmitted + job.stats.command_retransmits + naks +
+                job.stats.invalid_frames,
+            0u);
 
   std::string header;
   const auto rows = read_trace(trace, &header);
@@ -279,17 +272,31 @@ TEST(SealsimPty, ControllerResetMidJobIsSeenAndTheJobResumes) {
   SealsimProcess sim(args);
   ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
   const auto codes = autoseal::sim::closed_contour(240);
-  const JobResult job = run_job(link, codes, kJobTimeout);
-  if (!job.done) sim.terminate();
-  ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
-  EXPECT_EQ(job.stats.resets_seen, 1u);
+  // The session stops at the reset with the index the rebooted controller reports; a second
+  // session on the same line resumes from there, as `sealsend --resume-from` would.
+  PtyLine line(link);
+  ASSERT_TRUE(line.is_open()) << line.error();
+  RecordingObserver observer;
+  sender::StreamSession interrupted(sender::Job{codes, 0, 1.25}, session_options(1), line, observer);
+  ASSERT_TRUE(line.run(interrupted, kJobTimeout)) << "timed out";
+  const sender::Outcome& at_reset = interrupted.outcome();
+  EXPECT_EQ(at_reset.code, sender::ExitCode::kControllerReset) << at_reset.message;
+  EXPECT_TRUE(at_reset.new_session_id.has_value()) << "the reset was not seen";
+  sender::StreamSession resumed(sender::Job{codes, at_reset.done_index, 1.25}, session_options(100),
+                                line, observer);
+  const bool finished = line.run(resumed, kJobTimeout);
+  line.close();
+  const bool done = finished && resumed.outcome().code == sender::ExitCode::kDone;
+  if (!done) sim.terminate();
+  ASSERT_TRUE(done) << (finished ? resumed.outcome().message : "timed out") << "\n"
+                    << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
   ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
 
   std::string header;
   const auto rows = read_trace(trace, &header);
   ASSERT_FALSE(rows.empty());
   // Two sessions; in each, indices run consecutively; the first ends at 99; together they cover
-  // every index (the host may re-send a few codes it had not seen done before the reset).
+  // every index (the second starts where the rebooted controller said the first stopped).
   std::map<std::string, std::vector<uint32_t>> by_session;
   std::vector<std::string> order;
   for (const auto& r : rows) {
