@@ -19,7 +19,7 @@ ExternalProject_Add(sealfw_image
 
 
 add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp)
-target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_sim autoseal_common GTest::gtest_main)
+target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_test_host GTest::gtest_main)
 target_compile_definitions(hil_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_tests sealfw_image)
 autoseal_warnings(hil_tests)
@@ -41,7 +41,7 @@ endif()
 
 # The firmware's figures for CI (scripts/test runs it); a bench, not a test.
 add_executable(hil_figures hil_figures.cpp)
-target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_sim)
+target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_test_host)
 target_compile_definitions(hil_figures PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_figures sealfw_image)
 autoseal_warnings(hil_figures)

@@ -1,6 +1,7 @@
-// The image in simavr at the AvrMachine level, where time is counted in CPU cycles: the paper's
-// closed 1016-code path ends back at its start, and the e-stop pin turns both motor outputs off
-// within one control period (16 000 cycles at 16 MHz and 1 kHz).
+// The image in simavr at the AvrMachine level, where time is counted in CPU cycles, with the real
+// sender library (StreamSession) as its host in simulated time: the paper's closed 1016-code path
+// ends back at its start, and the e-stop pin turns both motor outputs off within one control
+// period (16 000 cycles at 16 MHz and 1 kHz).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +11,6 @@
 
 #include "autoseal/core/controller_config.h"
 #include "autoseal/sim/avr_machine.h"
-#include "autoseal/sim/job_client.h"
 #include "autoseal/sim/reference_paths.h"
 #include "hil_job.h"
 
@@ -20,14 +20,15 @@ namespace {
 constexpr uint64_t kControlPeriodCycles = 16000;  // 1 ms at 16 MHz
 
 TEST(HilFirmware, ClosedPathOf1016CodesEndsAtItsStart) {
-  AvrMachine m(SEALFW_ELF, PlantParams{}, 115200);
+  hil::AvrLine line = hil::make_line(SEALFW_ELF);
+  AvrMachine& m = line.machine();
   const int32_t start_x = m.plant().encoder_count(Axis::kX);
   const int32_t start_y = m.plant().encoder_count(Axis::kY);
   const auto codes = closed_contour(1016);
   // The host core needs 64 s for this path; 300 s of simulated time is a generous bound.
-  const hil::JobRun run = hil::run_job(m, codes, 300'000, 500);
+  const hil::JobRun run = hil::run_job(line, codes, 300'000, 500);
   ASSERT_TRUE(run.done) << "job not completed in " << run.sim_ms << " ms simulated, "
-                        << run.executed.size() << " codes executed";
+                        << run.executed.size() << " codes executed: " << run.outcome.message;
   const auto points = lattice_points(codes);
   ASSERT_EQ(run.executed.size(), codes.size());
   for (size_t i = 0; i < codes.size(); ++i) {
@@ -54,18 +55,16 @@ TEST(HilFirmware, ClosedPathOf1016CodesEndsAtItsStart) {
 // Streams diagonal codes (both motors driven) until `codes_before` have run, then presses the
 // e-stop `offset` cycles into a millisecond and returns the cycles until both outputs were off.
 uint64_t estop_latency(uint64_t offset, uint32_t codes_before) {
-  AvrMachine m(SEALFW_ELF, PlantParams{}, 115200);
+  hil::AvrLine line = hil::make_line(SEALFW_ELF);
+  AvrMachine& m = line.machine();
   std::vector<DirectionCode> codes(200, DirectionCode::kNorthEast);
-  uint32_t done = 0;
-  m.set_code_done([&](const core::CodeDone&) { ++done; });
-  JobClient client([&](const uint8_t* data, size_t size) { m.host_write(data, size); }, codes);
-  while (done < codes_before && m.elapsed_ms() < 20'000 && !client.failed()) {
-    m.step();
-    const std::vector<uint8_t> bytes = m.host_read();
-    client.on_bytes(bytes.data(), bytes.size());
-    client.poll(m.elapsed_ms());
+  sender::testing::RecordingObserver observer;
+  sender::StreamSession session(sender::Job{codes, 0, core::ControllerConfig{}.step_um / 1000.0},
+                                sender::SessionOptions{}, line, observer);
+  while (line.executed.size() < codes_before && m.elapsed_ms() < 20'000 && !session.finished()) {
+    line.step(session);
   }
-  EXPECT_GE(done, codes_before) << "the job did not get going";
+  EXPECT_GE(line.executed.size(), codes_before) << "the job did not get going: " << session.outcome().message;
   m.advance_cycles(offset);
   EXPECT_NE(m.drive_x(), 0) << "X must be driven when the e-stop is pressed";
   EXPECT_NE(m.drive_y(), 0) << "Y must be driven when the e-stop is pressed";
@@ -75,19 +74,18 @@ uint64_t estop_latency(uint64_t offset, uint32_t codes_before) {
     m.advance_cycles(50);
   }
   const uint64_t latency = m.cycles() - pressed;
-  // And they stay off (FAULT latched), the host still connected and heart-beating.
+  // And they stay off (FAULT latched), the host still connected and listening.
   for (int i = 0; i < 50; ++i) {
-    m.step();
-    const std::vector<uint8_t> bytes = m.host_read();
-    client.on_bytes(bytes.data(), bytes.size());
-    client.poll(m.elapsed_ms());
+    line.step(session);
     EXPECT_EQ(m.drive_x(), 0);
     EXPECT_EQ(m.drive_y(), 0);
   }
-  EXPECT_TRUE(client.last_status().has_value() &&
-              client.last_status()->state == ControllerState::kFault &&
-              client.last_status()->fault == FaultCode::kEmergencyStop)
+  EXPECT_TRUE(session.last_status().has_value() &&
+              session.last_status()->state == ControllerState::kFault &&
+              session.last_status()->fault == FaultCode::kEmergencyStop)
       << "the image reports FAULT EMERGENCY_STOP";
+  EXPECT_EQ(session.outcome().code, sender::ExitCode::kControllerFault) << session.outcome().message;
+  EXPECT_EQ(session.outcome().fault, FaultCode::kEmergencyStop) << session.outcome().message;
   return latency;
 }
 

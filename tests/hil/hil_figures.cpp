@@ -20,11 +20,12 @@ int main(int argc, char** argv) {
   const std::string elf = argc > 1 ? argv[1] : SEALFW_ELF;
   try {
     const PlantParams plant;
-    AvrMachine m(elf, plant, 115200);
+    hil::AvrLine line = hil::make_line(elf);
+    AvrMachine& m = line.machine();
     m.paint_stack();
     const auto codes = closed_contour(1016);
     const auto wall_start = std::chrono::steady_clock::now();
-    const hil::JobRun run = hil::run_job(m, codes, 400'000);
+    const hil::JobRun run = hil::run_job(line, codes, 400'000);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const double sim_s = static_cast<double>(run.sim_ms) / 1000.0;
