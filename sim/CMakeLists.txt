@@ -4,7 +4,6 @@
 add_subdirectory(plant)
 
 add_library(autoseal_sim STATIC
-  src/job_client.cpp
   src/machine.cpp
   src/reference_paths.cpp
   src/sim_config.cpp
