@@ -89,7 +89,7 @@ class AvrMachine {
   void paint_stack();
   RamUse ram_use() const;
 
-  struct Irqs;  // simavr's handles of the wired pins (public for the .cpp's helpers only)
+  struct Irqs;  // simavr's handles of the wired pins (public for src/'s helpers only)
 
  private:
   void run_cycles(uint64_t cycles);
@@ -100,6 +100,7 @@ class AvrMachine {
   void feed_uart();
   void poll_probe();
   void time_control_pass();
+  void time_encoder_isr();
   uint16_t stack_pointer() const;
   uint8_t data(uint16_t address) const;
   uint32_t probe_u32(size_t offset) const;

@@ -1,0 +1,84 @@
+// The firmware's costs, measured on the running image: the control pass timed from its entry to
+// its return (sealfw_control_pass), the main-loop pass between two entries, each encoder ISR from
+// its vector to RETI, and RAM use from the painted stack. Observations only: nothing here
+// changes what the image does (the time loop calls in, avr_machine.cpp).
+#include <algorithm>
+
+#include "atmega2560.h"
+
+namespace autoseal::sim {
+
+namespace {
+
+using namespace atmega2560;
+constexpr uint8_t kStackPaint = 0xC5;
+
+}  // namespace
+
+void AvrMachine::paint_stack() {
+  if (heap_start_ < kRamStart || heap_start_ > avr_->ramend) return;
+  for (uint32_t a = heap_start_; a <= avr_->ramend; ++a) avr_->data[a] = kStackPaint;
+  stack_painted_ = true;
+}
+
+RamUse AvrMachine::ram_use() const {
+  RamUse use;
+  if (heap_start_ >= kRamStart) use.static_bytes = heap_start_ - kRamStart;
+  if (!stack_painted_) return use;
+  uint32_t a = heap_start_;
+  while (a <= avr_->ramend && avr_->data[a] == kStackPaint) ++a;
+  use.free_bytes = a - heap_start_;
+  use.stack_max_bytes = avr_->ramend + 1u - a;
+  return use;
+}
+
+uint16_t AvrMachine::stack_pointer() const {
+  return static_cast<uint16_t>(data(kSpl) | data(kSpl + 1) << 8);
+}
+
+void AvrMachine::time_control_pass() {
+  if (in_control_pass_) {
+    // Back in the caller once the call's 3-byte return address is popped (ISRs only push more).
+    if (stack_pointer() >= pass_stack_ + 3) {
+      in_control_pass_ = false;
+      if (data(kReturnRegister) != 0) {  // a control period ran
+        const uint32_t spent = static_cast<uint32_t>(avr_->cycle - pass_entry_cycle_);
+        cost_.loop_cycles_last = spent;
+        cost_.loop_cycles_max = std::max(cost_.loop_cycles_max, spent);
+      }
+    }
+    return;
+  }
+  if (avr_->pc == control_pass_address_) {
+    if (last_pass_cycle_ != 0) {
+      const uint32_t pass = static_cast<uint32_t>(avr_->cycle - last_pass_cycle_);
+      cost_.pass_cycles_max = std::max(cost_.pass_cycles_max, pass);
+    }
+    last_pass_cycle_ = avr_->cycle;
+    pass_entry_cycle_ = avr_->cycle;
+    pass_stack_ = stack_pointer();
+    in_control_pass_ = true;
+  }
+}
+
+void AvrMachine::time_encoder_isr() {
+  if (in_encoder_isr_) {
+    if (avr_->sreg[kSregI]) {
+      const uint64_t spent = avr_->cycle - isr_start_;
+      if (spent > cost_.encoder_isr_cycles_max) cost_.encoder_isr_cycles_max = static_cast<uint32_t>(spent);
+      ++cost_.encoder_isr_count;
+      in_encoder_isr_ = false;
+    }
+  } else {
+    for (uint32_t vector : encoder_vectors_) {
+      if (avr_->pc == vector) {
+        // The CPU has taken the interrupt: 5 cycles of response already spent.
+        isr_start_ = avr_->cycle - 5;
+        in_encoder_isr_ = true;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace autoseal::sim
