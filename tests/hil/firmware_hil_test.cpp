@@ -64,7 +64,8 @@ uint64_t estop_latency(uint64_t offset, uint32_t codes_before) {
   while (line.executed.size() < codes_before && m.elapsed_ms() < 20'000 && !session.finished()) {
     line.step(session);
   }
-  EXPECT_GE(line.executed.size(), codes_before) << "the job did not get going: " << session.outcome().message;
+  EXPECT_GE(line.executed.size(), codes_before)
+      << "the job did not get going: " << session.outcome().message;
   m.advance_cycles(offset);
   EXPECT_NE(m.drive_x(), 0) << "X must be driven when the e-stop is pressed";
   EXPECT_NE(m.drive_y(), 0) << "Y must be driven when the e-stop is pressed";
@@ -84,7 +85,8 @@ uint64_t estop_latency(uint64_t offset, uint32_t codes_before) {
               session.last_status()->state == ControllerState::kFault &&
               session.last_status()->fault == FaultCode::kEmergencyStop)
       << "the image reports FAULT EMERGENCY_STOP";
-  EXPECT_EQ(session.outcome().code, sender::ExitCode::kControllerFault) << session.outcome().message;
+  EXPECT_EQ(session.outcome().code, sender::ExitCode::kControllerFault)
+      << session.outcome().message;
   EXPECT_EQ(session.outcome().fault, FaultCode::kEmergencyStop) << session.outcome().message;
   return latency;
 }

@@ -19,7 +19,9 @@ namespace autoseal::sim::hil {
 using AvrLine = sender::testing::SimulatedLine<AvrMachine>;
 
 // The image at 115200 baud on the default plant, behind a clean line.
-inline AvrLine make_line(const std::string& elf) { return AvrLine(1, elf, PlantParams{}, uint32_t{115200}); }
+inline AvrLine make_line(const std::string& elf) {
+  return AvrLine(1, elf, PlantParams{}, uint32_t{115200});
+}
 
 struct JobRun {
   bool done = false;  // the session's outcome is DONE

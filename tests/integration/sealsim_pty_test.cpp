@@ -184,7 +184,8 @@ constexpr auto kStartTimeout = std::chrono::seconds(10);
 constexpr auto kJobTimeout = std::chrono::seconds(30);
 
 std::vector<std::string> base_args(const std::string& trace, const std::string& link) {
-  return {"--speed", std::to_string(kSpeed), "--seed", "7", "--trace", trace, "--link", link, "--exit-after-job"};
+  return {"--speed", std::to_string(kSpeed), "--seed", "7", "--trace", trace, "--link", link,
+          "--exit-after-job"};
 }
 
 TEST(SealsimPty, RunsAJobAndTracesEveryIndexOnceInOrder) {
@@ -277,7 +278,8 @@ TEST(SealsimPty, ControllerResetMidJobIsSeenAndTheJobResumes) {
   PtyLine line(link);
   ASSERT_TRUE(line.is_open()) << line.error();
   RecordingObserver observer;
-  sender::StreamSession interrupted(sender::Job{codes, 0, 1.25}, session_options(1), line, observer);
+  sender::StreamSession interrupted(sender::Job{codes, 0, 1.25}, session_options(1), line,
+                                    observer);
   ASSERT_TRUE(line.run(interrupted, kJobTimeout)) << "timed out";
   const sender::Outcome& at_reset = interrupted.outcome();
   EXPECT_EQ(at_reset.code, sender::ExitCode::kControllerReset) << at_reset.message;

@@ -20,7 +20,8 @@ using testing::SimHarness;
 using std::chrono::milliseconds;
 
 // Every index of [first, end) exactly once, in order, each with the file's code.
-void expect_exactly_once(const std::vector<core::CodeDone>& executed, const std::vector<DirectionCode>& codes,
+void expect_exactly_once(const std::vector<core::CodeDone>& executed,
+                         const std::vector<DirectionCode>& codes,
                          uint32_t first = 0) {
   ASSERT_EQ(executed.size(), codes.size() - first);
   for (size_t i = 0; i < executed.size(); ++i) {

@@ -77,7 +77,8 @@ bool PtyLine::run(StreamSession& session, std::chrono::milliseconds timeout) {
         continue;
       }
       if (n < 0 && (errno == EAGAIN || errno == EINTR)) break;
-      session.on_port_failed(n == 0 ? device_ + " closed" : device_ + ": " + std::strerror(errno), now);
+      const std::string why = n == 0 ? device_ + " closed" : device_ + ": " + std::strerror(errno);
+      session.on_port_failed(why, now);
       break;
     }
     now = Clock::now();
