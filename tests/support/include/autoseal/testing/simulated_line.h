@@ -58,18 +58,22 @@ class SimulatedLine : public LinkWriter {
   // The session's clock: the machine's simulated milliseconds.
   TimePoint now() const { return TimePoint{} + std::chrono::milliseconds(machine_.elapsed_ms()); }
 
-  // One simulated millisecond: the machine steps, `each_ms` runs (to inject events), the bytes it
-  // sent reach the session (through the faults) and the session's timers run if due.
-  void step(StreamSession& session, const std::function<void()>& each_ms = {}) {
+  // One simulated millisecond: the machine steps, `each_ms()` runs (to inject events), the bytes
+  // it sent reach the session (through the faults) and the session's timers run if due.
+  template <typename EachMs>
+  void step(StreamSession& session, EachMs&& each_ms) {
     if (session.phase() == Phase::kNotStarted) session.begin(now());
     machine_.step();
-    if (each_ms) each_ms();
+    each_ms();
     std::vector<uint8_t> in = machine_.host_read();
     std::vector<uint8_t> out;
     apply(to_host, in, out);
     if (random_chance(to_host.garbage_per_ms)) add_garbage(out);
     if (!out.empty()) session.on_bytes(out, now());
     if (!session.finished() && now() >= session.next_deadline()) session.service(now());
+  }
+  void step(StreamSession& session) {
+    step(session, [] {});
   }
 
   // Runs the session until it finishes or `limit_ms` of simulated time pass. `each_ms` runs
@@ -78,11 +82,9 @@ class SimulatedLine : public LinkWriter {
            const std::function<void(uint64_t ms)>& each_ms = {}) {
     const uint64_t start = machine_.elapsed_ms();
     while (!session.finished() && machine_.elapsed_ms() - start < limit_ms) {
-      if (each_ms) {
-        step(session, [&] { each_ms(machine_.elapsed_ms() - start); });
-      } else {
-        step(session);
-      }
+      step(session, [&] {
+        if (each_ms) each_ms(machine_.elapsed_ms() - start);
+      });
     }
   }
   // Lets the machine run on its own (no host) for `ms`.
