@@ -1,6 +1,6 @@
 # host/sealsend/: the sealsend program. The session logic is autoseal_sender (host/sender/); this
 # is its I/O: Boost.Asio on the port, libserialport for listing and configuring ports, CLI11 for
-# options, nlohmann-json for --json.
+# options, nlohmann-json for --json, autoseal_output_queue so that no output waits for its reader.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Boost REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -21,7 +21,7 @@ add_executable(sealsend
   src/reporter.cpp
 )
 target_link_libraries(sealsend PRIVATE
-  sealsend_ports autoseal_sender autoseal_codes_file CLI11::CLI11 Boost::headers
+  sealsend_ports autoseal_sender autoseal_codes_file autoseal_output_queue CLI11::CLI11 Boost::headers
   nlohmann_json::nlohmann_json)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and

@@ -189,12 +189,18 @@ int run(const Options& opt) {
                       reporter.summary(session, resume);
                       exit_code = to_int(o.code);
                     });
+  // The job is over and the motors are off: close the port, then wait (here only) for the reader
+  // of stdout and stderr to take the summary, or to be gone.
+  port.reset();
+  reporter.close_output();
   return exit_code;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A reader that is gone (the pager quit) or a port that hangs up is an error to report, never
+  // the end of the process while the controller may still be moving.
   ::signal(SIGPIPE, SIG_IGN);
   CLI::App app{
       "sealsend: stream a codes file (CODES.txt from sealpath) to the sealant robot's controller "

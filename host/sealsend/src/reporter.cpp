@@ -1,5 +1,7 @@
 #include "reporter.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -46,7 +48,25 @@ const char* severity_name(sender::Severity s) {
 
 }  // namespace
 
-Reporter::Reporter(const ReporterOptions& options) : options_(options), start_(Clock::now()) {}
+std::string dropped_lines_text(uint64_t lines) {
+  return format("%llu lines of output dropped: the terminal or pipe was not read",
+                static_cast<unsigned long long>(lines));
+}
+
+Reporter::Reporter(const ReporterOptions& options, size_t output_queue_bytes)
+    : options_(options),
+      start_(Clock::now()),
+      output_(output_queue_bytes,
+              {STDOUT_FILENO, [this](uint64_t lines) {
+                 if (options_.json) {
+                   nlohmann::json j = {{"event", "output_dropped"},
+                                       {"lines", lines},
+                                       {"text", dropped_lines_text(lines)},
+                                       {"t", std::round(elapsed_s() * 1000.0) / 1000.0}};
+                   return j.dump() + "\n";
+                 }
+                 return "sealsend: " + dropped_lines_text(lines) + "\n";
+               }}) {}
 
 double Reporter::elapsed_s() const {
   return std::chrono::duration<double>(Clock::now() - start_).count();
@@ -55,43 +75,46 @@ double Reporter::elapsed_s() const {
 void Reporter::event(nlohmann::json j) {
   if (!options_.json) return;
   j["t"] = std::round(elapsed_s() * 1000.0) / 1000.0;
-  std::fprintf(stdout, "%s\n", j.dump().c_str());
-  std::fflush(stdout);
+  output_.line(STDOUT_FILENO, j.dump() + "\n");
 }
 
-void Reporter::clear_bar() {
-  if (bar_visible_) {
-    std::fputs("\r\033[K", stdout);
-    bar_visible_ = false;
-  }
+void Reporter::keep_event(nlohmann::json j) {
+  if (!options_.json) return;
+  j["t"] = std::round(elapsed_s() * 1000.0) / 1000.0;
+  output_.keep(STDOUT_FILENO, j.dump() + "\n");
 }
+
+std::string Reporter::clear_bar() {
+  if (!bar_visible_) return "";
+  bar_visible_ = false;
+  output_.transient(STDOUT_FILENO, "");  // an unwritten bar is not needed any more
+  return "\r\033[K";
+}
+
+void Reporter::out_line(const std::string& text) { output_.line(STDOUT_FILENO, clear_bar() + text); }
 
 void Reporter::info(const std::string& text) {
   if (options_.json) {
     event({{"event", "info"}, {"text", text}});
     return;
   }
-  clear_bar();
-  std::fprintf(stdout, "sealsend: %s\n", text.c_str());
-  std::fflush(stdout);
+  out_line("sealsend: " + text + "\n");
   draw_bar(true);
 }
 
 void Reporter::error(const std::string& text) {
-  if (options_.json) event({{"event", "error"}, {"text", text}});
-  clear_bar();
-  std::fflush(stdout);
-  std::fprintf(stderr, "sealsend: error: %s\n", text.c_str());
-  std::fflush(stderr);
+  if (options_.json) keep_event({{"event", "error"}, {"text", text}});
+  const std::string clear = clear_bar();
+  if (!clear.empty()) output_.keep(STDOUT_FILENO, clear);
+  output_.keep(STDERR_FILENO, "sealsend: error: " + text + "\n");
 }
 
 void Reporter::dump(const char* direction, const char* what, std::span<const uint8_t> wire) {
   if (!options_.verbose) return;
-  clear_bar();
-  std::fflush(stdout);
-  std::fprintf(stderr, "%9.3f %s %-28s %3zu B: %s\n", elapsed_s(), direction, what, wire.size(),
-               hex(wire).c_str());
-  std::fflush(stderr);
+  const std::string clear = clear_bar();
+  if (!clear.empty()) output_.line(STDOUT_FILENO, clear);
+  output_.line(STDERR_FILENO, format("%9.3f %s %-28s %3zu B: %s\n", elapsed_s(), direction, what,
+                                     wire.size(), hex(wire).c_str()));
 }
 
 void Reporter::on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) {
@@ -190,12 +213,11 @@ void Reporter::on_progress(const sender::Progress& p) {
       now - last_plain_ >= std::chrono::seconds(10)) {
     last_plain_ = now;
     last_plain_done_ = p.done_index;
-    std::fprintf(stdout, "sealsend: %u/%u codes executed (%.1f%%), %u acknowledged, %s, link %.0f%%\n",
-                 p.done_index - p.first_index, total,
-                 total ? 100.0 * (p.done_index - p.first_index) / total : 100.0,
-                 p.acked_index - p.first_index,
-                 p.state ? controller_state_name(*p.state) : "unknown", p.link_quality * 100.0);
-    std::fflush(stdout);
+    out_line(format("sealsend: %u/%u codes executed (%.1f%%), %u acknowledged, %s, link %.0f%%\n",
+                    p.done_index - p.first_index, total,
+                    total ? 100.0 * (p.done_index - p.first_index) / total : 100.0,
+                    p.acked_index - p.first_index,
+                    p.state ? controller_state_name(*p.state) : "unknown", p.link_quality * 100.0));
   }
 }
 
@@ -226,10 +248,12 @@ void Reporter::draw_bar(bool force) {
   const double eta = rate > 0 ? (p.end_index - p.done_index) / rate : -1.0;
   std::string state = p.state ? controller_state_name(*p.state) : "?";
   if (p.paused) state += " (paused: p to resume)";
-  std::fprintf(stdout, "\r\033[K[%s] %5.1f%%  done %u  acked %u / %u  ETA %s  link %3.0f%%  rtt %.0f ms  %s",
-               bar.c_str(), fraction * 100.0, done, acked, total, clock_text(eta).c_str(),
-               p.link_quality * 100.0, ms_of(p.srtt), state.c_str());
-  std::fflush(stdout);
+  // Transient: a reader who stalls gets the newest bar when he reads again, not every one since.
+  output_.transient(
+      STDOUT_FILENO,
+      format("\r\033[K[%s] %5.1f%%  done %u  acked %u / %u  ETA %s  link %3.0f%%  rtt %.0f ms  %s",
+             bar.c_str(), fraction * 100.0, done, acked, total, clock_text(eta).c_str(),
+             p.link_quality * 100.0, ms_of(p.srtt), state.c_str()));
   bar_visible_ = true;
 }
 
@@ -245,8 +269,14 @@ void Reporter::on_notice(sender::Severity severity, const char* kind, const std:
 }
 
 void Reporter::on_finished(const sender::Outcome& outcome) {
-  if (options_.tty && !options_.json) draw_bar(true);
-  clear_bar();
+  if (options_.tty && !options_.json) {
+    draw_bar(true);
+    // The last bar stays on screen, ended by a newline that is never dropped.
+    if (bar_visible_) {
+      bar_visible_ = false;
+      output_.keep(STDOUT_FILENO, "\n");
+    }
+  }
   (void)outcome;
 }
 
@@ -263,6 +293,9 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
   const std::optional<StatusMsg>& status = session.last_status();
   uint64_t nak_total = 0;
   for (uint64_t n : s.naks) nak_total += n;
+
+  // Counted before the summary is queued; the summary itself is never dropped.
+  const uint64_t dropped = output_.dropped_lines();
 
   if (options_.json) {
     nlohmann::json j = {
@@ -290,6 +323,7 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
         {"timeouts", s.timeouts},
         {"naks", nak_total},
         {"heartbeats", s.heartbeats},
+        {"output_lines_dropped", dropped},
         {"rtt_ms", {{"min", ms_of(rtt.min_sample())}, {"mean", ms_of(rtt.mean_sample())},
                     {"max", ms_of(rtt.max_sample())}, {"srtt", ms_of(rtt.srtt())},
                     {"rto", ms_of(rtt.rto())}, {"samples", rtt.samples()}}},
@@ -303,60 +337,55 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
                          {"duplicates", status->link.duplicates},
                          {"naks_sent", status->link.naks_sent}};
     }
-    event(j);
+    keep_event(j);
     if (o.code != sender::ExitCode::kDone) {
       // Scripts read the JSON; a person watching still gets the reason on stderr.
-      std::fprintf(stderr, "sealsend: error: %s\n", o.message.c_str());
-      if (!resume_command.empty()) {
-        std::fprintf(stderr, "sealsend: to continue: %s\n", resume_command.c_str());
-      }
-      std::fflush(stderr);
+      std::string text = "sealsend: error: " + o.message + "\n";
+      if (!resume_command.empty()) text += "sealsend: to continue: " + resume_command + "\n";
+      output_.keep(STDERR_FILENO, text);
     }
     return;
   }
-  clear_bar();
-  std::FILE* out = stdout;
-  std::fprintf(out, "sealsend summary\n");
-  std::fprintf(out, "  result:       %s (exit %d)\n", sender::exit_code_name(o.code),
-               sender::to_int(o.code));
+  std::string out = clear_bar();
+  out += "sealsend summary\n";
+  out += format("  result:       %s (exit %d)\n", sender::exit_code_name(o.code),
+                sender::to_int(o.code));
   if (o.job_started) {
-    std::fprintf(out, "  codes:        %u of %u executed (indices %u..%u), %u acknowledged\n",
-                 executed, total, p.first_index, p.end_index - 1, o.acked_index - p.first_index);
+    out += format("  codes:        %u of %u executed (indices %u..%u), %u acknowledged\n",
+                  executed, total, p.first_index, p.end_index - 1, o.acked_index - p.first_index);
   }
-  std::fprintf(out, "  time:         %.1f s\n", seconds);
-  std::fprintf(out, "  wire:         %llu B sent, %llu B received%s\n",
-               static_cast<unsigned long long>(s.tx_bytes),
-               static_cast<unsigned long long>(s.rx_bytes),
-               executed ? format(", %.3f B per executed code", per_code).c_str() : "");
-  std::fprintf(out, "  retransmits:  %llu codes in %llu frames, %llu go-back-N, %llu timeouts, %llu command resends, %llu NAKs\n",
-               static_cast<unsigned long long>(s.codes_retransmitted),
-               static_cast<unsigned long long>(s.code_frames_retransmitted),
-               static_cast<unsigned long long>(s.rewinds), static_cast<unsigned long long>(s.timeouts),
-               static_cast<unsigned long long>(s.command_retransmits),
-               static_cast<unsigned long long>(nak_total));
-  std::fprintf(out, "  invalid:      %llu frames received broken\n",
-               static_cast<unsigned long long>(s.invalid_frames));
+  out += format("  time:         %.1f s\n", seconds);
+  out += format("  wire:         %llu B sent, %llu B received%s\n",
+                static_cast<unsigned long long>(s.tx_bytes),
+                static_cast<unsigned long long>(s.rx_bytes),
+                executed ? format(", %.3f B per executed code", per_code).c_str() : "");
+  out += format("  retransmits:  %llu codes in %llu frames, %llu go-back-N, %llu timeouts, %llu command resends, %llu NAKs\n",
+                static_cast<unsigned long long>(s.codes_retransmitted),
+                static_cast<unsigned long long>(s.code_frames_retransmitted),
+                static_cast<unsigned long long>(s.rewinds), static_cast<unsigned long long>(s.timeouts),
+                static_cast<unsigned long long>(s.command_retransmits),
+                static_cast<unsigned long long>(nak_total));
+  out += format("  invalid:      %llu frames received broken\n",
+                static_cast<unsigned long long>(s.invalid_frames));
   if (rtt.has_samples()) {
-    std::fprintf(out, "  rtt:          min %.1f / mean %.1f / max %.1f ms, smoothed %.1f ms, timeout %.0f ms\n",
-                 ms_of(rtt.min_sample()), ms_of(rtt.mean_sample()), ms_of(rtt.max_sample()),
-                 ms_of(rtt.srtt()), ms_of(rtt.rto()));
+    out += format("  rtt:          min %.1f / mean %.1f / max %.1f ms, smoothed %.1f ms, timeout %.0f ms\n",
+                  ms_of(rtt.min_sample()), ms_of(rtt.mean_sample()), ms_of(rtt.max_sample()),
+                  ms_of(rtt.srtt()), ms_of(rtt.rto()));
   }
   if (status) {
-    std::fprintf(out, "  controller:   underruns %u, crc errors %u, framing errors %u, duplicates %u, NAKs sent %u\n",
-                 status->underruns, status->link.crc_errors, status->link.framing_errors,
-                 status->link.duplicates, status->link.naks_sent);
+    out += format("  controller:   underruns %u, crc errors %u, framing errors %u, duplicates %u, NAKs sent %u\n",
+                  status->underruns, status->link.crc_errors, status->link.framing_errors,
+                  status->link.duplicates, status->link.naks_sent);
   }
-  std::fflush(out);
-  if (o.code == sender::ExitCode::kDone) {
-    std::fprintf(out, "sealsend: %s\n", o.message.c_str());
-  } else {
+  if (dropped != 0) out += "  output:       " + dropped_lines_text(dropped) + "\n";
+  if (o.code == sender::ExitCode::kDone) out += "sealsend: " + o.message + "\n";
+  output_.keep(STDOUT_FILENO, out);
+  if (o.code != sender::ExitCode::kDone) {
     error(o.message);
     if (!resume_command.empty()) {
-      std::fprintf(stderr, "sealsend: to continue: %s\n", resume_command.c_str());
+      output_.keep(STDERR_FILENO, "sealsend: to continue: " + resume_command + "\n");
     }
   }
-  std::fflush(out);
-  std::fflush(stderr);
 }
 
 }  // namespace autoseal::sealsend

@@ -1,5 +1,8 @@
 // What sealsend shows while a job runs: a live progress bar on a terminal, plain log lines
 // otherwise, JSON lines with --json, hex dumps of every frame with -v, and the final summary.
+// Everything goes through one OutputQueue (host/output_queue): the I/O loop that calls the
+// reporter never waits for whoever reads stdout and stderr; lines a stalled reader cannot take are
+// dropped and counted, and the count is reported in the output and the summary.
 #ifndef AUTOSEAL_SEALSEND_REPORTER_H
 #define AUTOSEAL_SEALSEND_REPORTER_H
 
@@ -8,9 +11,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "autoseal/output_queue.h"
 #include "autoseal/sender/session.h"
 
 namespace autoseal::sealsend {
+
+// Output that may wait unwritten for a stalled reader before lines are dropped: about 500 lines of
+// -v frame dumps or 250 JSON events, on top of what the pipe or terminal itself holds.
+constexpr size_t kOutputQueueBytes = 64 * 1024;
+
+// The note that marks a gap, and the summary's line about it.
+std::string dropped_lines_text(uint64_t lines);
 
 struct ReporterOptions {
   bool json = false;     // JSON lines on stdout instead of human text
@@ -20,7 +31,7 @@ struct ReporterOptions {
 
 class Reporter : public sender::SessionObserver {
  public:
-  explicit Reporter(const ReporterOptions& options);
+  explicit Reporter(const ReporterOptions& options, size_t output_queue_bytes = kOutputQueueBytes);
 
   void on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override;
   void on_frame_received(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override;
@@ -34,16 +45,23 @@ class Reporter : public sender::SessionObserver {
   // A line for the user (info) or an error; keeps the progress bar intact.
   void info(const std::string& text);
   void error(const std::string& text);
-  void event(nlohmann::json j);  // --json only: adds "t" and prints one line
+  void event(nlohmann::json j);  // --json only: adds "t" and prints one line (may be dropped)
 
   // The summary after the job: result, codes, time, wire bytes, retransmits, invalid frames, RTT.
   void summary(const sender::StreamSession& session, const std::string& resume_command);
 
   const ReporterOptions& options() const { return options_; }
 
+  // Waits until all output has reached the reader (or the reader is gone): the one place sealsend
+  // waits for it, once the job is over and the port closed. Further output is dropped.
+  void close_output() { output_.close(); }
+
+
  private:
   void draw_bar(bool force);
-  void clear_bar();
+  std::string clear_bar();  // the text that clears a visible bar ("" if none)
+  void out_line(const std::string& text);  // stdout, may be dropped
+  void keep_event(nlohmann::json j);  // event() that is never dropped (the summary)
   void dump(const char* direction, const char* what, std::span<const uint8_t> wire);
   double elapsed_s() const;
 
@@ -58,6 +76,7 @@ class Reporter : public sender::SessionObserver {
   sender::TimePoint last_plain_{};
   uint32_t last_plain_done_ = 0;
   std::optional<ControllerState> last_state_;
+  OutputQueue output_;  // last: constructed after, closed before the fields its gap note reads
 };
 
 }  // namespace autoseal::sealsend
