@@ -33,8 +33,19 @@ else()
   message(STATUS "simavr or libelf not found: no sealsim --firmware, no hardware-in-the-loop tests")
 endif()
 
-add_executable(sealsim src/sealsim_main.cpp)
-target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools CLI11::CLI11)
+# sealsim's own parts (src/sealsim/): the pty link, the code trace, the contour tracker, the stats,
+# the fault schedule and the pacer, tied together by the loop in sealsim_main.cpp. Its output goes
+# through host/output_queue (autoseal_output_queue, which depends on nothing of the project).
+add_executable(sealsim
+  src/sealsim_main.cpp
+  src/sealsim/code_trace.cpp
+  src/sealsim/contour_tracker.cpp
+  src/sealsim/fault_schedule.cpp
+  src/sealsim/pacer.cpp
+  src/sealsim/pty_link.cpp
+  src/sealsim/run_stats.cpp
+)
+target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools autoseal_output_queue CLI11::CLI11)
 if(TARGET autoseal_avr_machine)
   target_link_libraries(sealsim PRIVATE autoseal_avr_machine)
   target_compile_definitions(sealsim PRIVATE AUTOSEAL_HAVE_SIMAVR=1)

@@ -24,6 +24,9 @@ namespace autoseal::sim {
 struct ControllerView {
   ControllerState state = ControllerState::kIdle;
   FaultCode fault = FaultCode::kNone;
+  // Why a job stops and holds (STOPPING/HOLD): the host's PAUSE or the link watchdog. The image
+  // says it in STATUS only, which it sends at every change of state.
+  HoldReason hold_reason = HoldReason::kNone;
   uint32_t session_id = 0;
   uint32_t done_index = 0;
   uint32_t end_index = 0;
