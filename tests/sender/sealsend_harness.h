@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <stdlib.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -218,6 +219,73 @@ inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uin
 
 inline bool contains(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
+}
+
+// sealsend with stdout and stderr each into a one-page pipe that nobody reads while the job runs
+// (issue 9: a paused pager, a terminal after Ctrl-S): what the robot does may not depend on it.
+struct UnreadOutputRun {
+  bool job_done_unread = false;     // sealsim's trace showed every code before anyone read
+  bool waited_for_reader = false;   // sealsend was still running then: its output did not fit
+  std::optional<int> code;
+  std::string out;
+  std::string err;
+  std::string stats;  // sealsim's, after the run
+};
+
+// Streams dir/job.txt (`codes` codes) to `sim` with `args` added, waits up to `job_limit` for
+// sealsim's trace (dir/trace.csv) to hold every code with no one reading, then reads both pipes
+// to the end and stops sealsim.
+inline UnreadOutputRun run_with_unread_output(const TempDir& dir, Sealsim& sim,
+                                              std::vector<std::string> args, size_t codes,
+                                              std::chrono::milliseconds job_limit) {
+  std::vector<std::string> argv = {kSealsend, "--port", sim.pty()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.push_back(dir.file("job.txt"));
+  UnreadOutputRun r;
+  UnreadPipesChild child(argv, 4096);
+  const auto deadline = std::chrono::steady_clock::now() + job_limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (read_trace(dir.file("trace.csv")).size() >= codes) {
+      r.job_done_unread = true;
+      break;
+    }
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  // A moment for the controller's last replies, still unread.
+  std::this_thread::sleep_for(milliseconds(500));
+  r.waited_for_reader = child.running();
+  r.code = child.read_to_end(seconds(60));
+  r.out = child.out();
+  r.err = child.err();
+  r.stats = sim.stop();
+  return r;
+}
+
+// The counts N of every "N lines of output dropped" in `text`, in order.
+inline std::vector<uint64_t> dropped_line_counts(const std::string& text) {
+  std::vector<uint64_t> counts;
+  const std::string what = " lines of output dropped: the terminal or pipe was not read";
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) {
+    size_t begin = at;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(text[begin - 1]))) --begin;
+    if (begin < at) counts.push_back(std::stoull(text.substr(begin, at - begin)));
+  }
+  return counts;
+}
+
+// What must hold after run_with_unread_output: the whole job ran while nobody read, with no stop
+// by the controller's link watchdog, and sealsend delivered its summary and exit code once read.
+inline void expect_unread_output_changed_nothing(const UnreadOutputRun& r, const TempDir& dir,
+                                                 const std::vector<int>& codes) {
+  EXPECT_TRUE(r.job_done_unread) << "the job did not complete while the output was not read\n"
+                                 << r.stats;
+  EXPECT_TRUE(r.waited_for_reader) << "sealsend's output fitted in the pipe: the test proves nothing";
+  ASSERT_EQ(r.code, 0) << r.err.substr(0, 2000) << "\n" << r.stats;
+  EXPECT_TRUE(contains(r.stats, "holds:               0 by the link watchdog")) << r.stats;
+  EXPECT_TRUE(contains(r.stats, "faults:              0")) << r.stats;
+  const auto trace = read_trace(dir.file("trace.csv"));
+  ASSERT_EQ(trace.size(), codes.size()) << r.stats;
+  expect_each_index_once(trace, codes);
 }
 
 }  // namespace autoseal::sender::testing

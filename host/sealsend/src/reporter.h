@@ -16,9 +16,11 @@
 
 namespace autoseal::sealsend {
 
-// Output that may wait unwritten for a stalled reader before lines are dropped: about 500 lines of
-// -v frame dumps or 250 JSON events, on top of what the pipe or terminal itself holds.
-constexpr size_t kOutputQueueBytes = 64 * 1024;
+// Output that may wait unwritten for a stalled reader before lines are dropped, on top of what the
+// pipe or terminal itself holds (a pipe: 64 KiB): about 150 lines of -v frame dumps (several
+// seconds of a job) or 80 JSON events. A reader who comes back gets the oldest lines, a note of
+// how many were dropped, and then the newest, not a backlog of minutes.
+constexpr size_t kOutputQueueBytes = 16 * 1024;
 
 // The note that marks a gap, and the summary's line about it.
 std::string dropped_lines_text(uint64_t lines);
