@@ -1,9 +1,9 @@
 // sealsim: the firmware core on the host, driving the plant model, served on a pseudo-tty so the
-// real sender talks to it unchanged. First stdout line: the pty's slave path. This file holds the
-// options and the simulation loop that ties the parts together: the pty link (sealsim/pty_link.h),
-// the code trace, the contour tracker, the stats, the fault schedule and the pacer (sealsim/).
-// Everything it prints goes through an OutputQueue, so no reader of stdout or of the trace can
-// stall the loop; it waits for them only at exit.
+// real sender talks to it unchanged. First stdout line: the pty's slave path. This file is the
+// options and the simulation loop that ties sealsim's parts together (sim/src/sealsim/: the pty
+// link, the code trace, the contour tracker, the stats, the fault schedule, the pacer); it moves,
+// measures, traces and injects nothing itself. Everything it prints goes through an OutputQueue,
+// so no reader of stdout or of the trace can stall the loop; it waits for them only at exit.
 #include <signal.h>
 #include <unistd.h>
 

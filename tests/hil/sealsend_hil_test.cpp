@@ -187,25 +187,14 @@ TEST(HilSealsend, JsonOutputNobodyReadsChangesNothingTheImageDoes) {
   TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), 600, 41);
   FirmwareSealsim sim(dir, {"--seed", "41", "--trace", dir.file("trace.csv")});
-  const UnreadOutputRun r = run_with_unread_output(dir, sim, {"--json"}, codes.size(), seconds(120));
-  expect_unread_output_changed_nothing(r, dir, codes);
-  const auto summary = summary_of(r.out);
-  EXPECT_EQ(summary.value("done_index", 0u), codes.size()) << r.out;
-  EXPECT_TRUE(summary.contains("output_lines_dropped")) << r.out;
+  expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(120));
 }
 
 TEST(HilSealsend, VerboseOutputNobodyReadsIsDroppedAndCountedNeverTheJob) {
   TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), 600, 42);
   FirmwareSealsim sim(dir, {"--seed", "42", "--trace", dir.file("trace.csv")});
-  const UnreadOutputRun r = run_with_unread_output(dir, sim, {"-v"}, codes.size(), seconds(120));
-  expect_unread_output_changed_nothing(r, dir, codes);
-  EXPECT_TRUE(contains(r.out, "sealsend: job done")) << r.out;
-  const size_t summary_at = r.out.find("sealsend summary");
-  ASSERT_NE(summary_at, std::string::npos) << r.out;
-  const auto in_summary = dropped_line_counts(r.out.substr(summary_at));
-  ASSERT_EQ(in_summary.size(), 1u) << r.out.substr(summary_at);
-  EXPECT_GT(in_summary[0], 0u);
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(120)), 0u);
 }
 
 }  // namespace

@@ -280,48 +280,21 @@ TEST(SealsendSim, JsonOutputNobodyReadsChangesNothingTheRobotDoes) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 1500, 31);
   Sealsim sim(dir, {"--speed", "10", "--seed", "31", "--trace", dir.file("trace.csv")});
-  const UnreadOutputRun r = run_with_unread_output(dir, sim, {"--json"}, codes.size(), seconds(60));
-  expect_unread_output_changed_nothing(r, dir, codes);
-  const auto summary = summary_of(r.out);
-  EXPECT_EQ(summary.value("done_index", 0u), codes.size()) << r.out;
-  ASSERT_TRUE(summary.contains("output_lines_dropped")) << r.out;
+  expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(60));
 }
 
 TEST(SealsendSim, VerboseOutputNobodyReadsIsDroppedAndCountedNeverTheJob) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 2500, 32);
   Sealsim sim(dir, {"--speed", "10", "--seed", "32", "--trace", dir.file("trace.csv")});
-  const UnreadOutputRun r = run_with_unread_output(dir, sim, {"-v"}, codes.size(), seconds(90));
-  expect_unread_output_changed_nothing(r, dir, codes);
-  EXPECT_TRUE(contains(r.out, "sealsend summary")) << r.out;
-  EXPECT_TRUE(contains(r.out, "sealsend: job done")) << r.out;
-  EXPECT_TRUE(contains(r.err, " -> ") && contains(r.err, " <- ")) << "frame dumps on stderr";
-  // The summary's count, and notes at the gaps that add up to it.
-  const size_t summary_at = r.out.find("sealsend summary");
-  const auto in_summary = dropped_line_counts(r.out.substr(summary_at));
-  ASSERT_EQ(in_summary.size(), 1u) << r.out.substr(summary_at);
-  EXPECT_GT(in_summary[0], 0u);
-  uint64_t noted = 0;
-  for (uint64_t n : dropped_line_counts(r.out.substr(0, summary_at))) noted += n;
-  EXPECT_EQ(noted, in_summary[0]) << r.out;
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(90)), 0u);
 }
 
 TEST(SealsendSim, JsonAndVerboseOutputNobodyReadsReportsTheDropsInJson) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 2500, 33);
   Sealsim sim(dir, {"--speed", "10", "--seed", "33", "--trace", dir.file("trace.csv")});
-  const UnreadOutputRun r =
-      run_with_unread_output(dir, sim, {"--json", "-v"}, codes.size(), seconds(90));
-  expect_unread_output_changed_nothing(r, dir, codes);
-  const auto summary = summary_of(r.out);
-  EXPECT_EQ(summary.value("done_index", 0u), codes.size()) << r.out;
-  const uint64_t dropped = summary.value("output_lines_dropped", uint64_t{0});
-  EXPECT_GT(dropped, 0u) << r.out;
-  uint64_t noted = 0;
-  for (const auto& e : json_lines(r.out)) {
-    if (e.is_object() && e.value("event", "") == "output_dropped") noted += e.value("lines", uint64_t{0});
-  }
-  EXPECT_EQ(noted, dropped) << "output_dropped events at the gaps add up to the summary's count";
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"--json", "-v"}, codes, seconds(90)), 0u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -273,19 +274,50 @@ inline std::vector<uint64_t> dropped_line_counts(const std::string& text) {
   return counts;
 }
 
-// What must hold after run_with_unread_output: the whole job ran while nobody read, with no stop
-// by the controller's link watchdog, and sealsend delivered its summary and exit code once read.
-inline void expect_unread_output_changed_nothing(const UnreadOutputRun& r, const TempDir& dir,
-                                                 const std::vector<int>& codes) {
+// Runs run_with_unread_output and checks what must hold: the whole job ran while nobody read,
+// with no stop by the controller's link watchdog, and sealsend delivered its summary and exit code
+// once read, with the count of dropped lines (the notes at the gaps adding up to it). Returns the
+// count.
+inline uint64_t expect_unread_output_changed_nothing(const TempDir& dir, Sealsim& sim,
+                                                     std::vector<std::string> args,
+                                                     const std::vector<int>& codes,
+                                                     std::chrono::milliseconds job_limit) {
+  const bool json = std::find(args.begin(), args.end(), "--json") != args.end();
+  const UnreadOutputRun r = run_with_unread_output(dir, sim, std::move(args), codes.size(), job_limit);
   EXPECT_TRUE(r.job_done_unread) << "the job did not complete while the output was not read\n"
                                  << r.stats;
   EXPECT_TRUE(r.waited_for_reader) << "sealsend's output fitted in the pipe: the test proves nothing";
-  ASSERT_EQ(r.code, 0) << r.err.substr(0, 2000) << "\n" << r.stats;
+  EXPECT_EQ(r.code, 0) << r.err.substr(0, 2000) << "\n" << r.stats;
   EXPECT_TRUE(contains(r.stats, "holds:               0 by the link watchdog")) << r.stats;
   EXPECT_TRUE(contains(r.stats, "faults:              0")) << r.stats;
   const auto trace = read_trace(dir.file("trace.csv"));
-  ASSERT_EQ(trace.size(), codes.size()) << r.stats;
+  EXPECT_EQ(trace.size(), codes.size()) << r.stats;
   expect_each_index_once(trace, codes);
+
+  uint64_t dropped = 0, noted = 0;
+  if (json) {
+    const auto summary = summary_of(r.out);
+    EXPECT_EQ(summary.value("done_index", 0u), codes.size()) << r.out;
+    EXPECT_TRUE(summary.contains("output_lines_dropped")) << r.out;
+    dropped = summary.value("output_lines_dropped", uint64_t{0});
+    for (const auto& e : json_lines(r.out)) {
+      if (e.is_object() && e.value("event", "") == "output_dropped") noted += e.value("lines", uint64_t{0});
+    }
+  } else {
+    const size_t summary_at = r.out.find("sealsend summary");
+    EXPECT_NE(summary_at, std::string::npos) << r.out;
+    if (summary_at == std::string::npos) return 0;
+    EXPECT_TRUE(contains(r.out, "sealsend: job done")) << r.out;
+    // The text summary names the dropped lines when there were some.
+    const auto in_summary = dropped_line_counts(r.out.substr(summary_at));
+    EXPECT_LE(in_summary.size(), 1u) << r.out.substr(summary_at);
+    if (!in_summary.empty()) dropped = in_summary[0];
+    for (uint64_t n : dropped_line_counts(r.out.substr(0, summary_at))) noted += n;
+  }
+  EXPECT_EQ(noted, dropped) << "the notes at the gaps add up to the summary's count\n" << r.out;
+  std::printf("%llu lines of output dropped while nobody read (%zu B stdout, %zu B stderr)\n",
+              static_cast<unsigned long long>(dropped), r.out.size(), r.err.size());
+  return dropped;
 }
 
 }  // namespace autoseal::sender::testing

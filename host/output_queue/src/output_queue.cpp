@@ -38,44 +38,33 @@ void OutputQueue::push(int fd, std::string_view text, bool transient) {
   wake_.notify_one();
 }
 
-void OutputQueue::note_gap() {
-  if (dropped_since_note_ == 0 || !note_.text) return;
-  const std::string text = note_.text(dropped_since_note_);
-  dropped_since_note_ = 0;
-  if (!broken(note_.fd)) push(note_.fd, text, false);
-}
-
-void OutputQueue::line(int fd, std::string_view text) {
+void OutputQueue::queue_text(int fd, std::string_view text, bool bounded) {
   if (text.empty()) return;
   std::lock_guard lock(mutex_);
   if (stopped_ || broken(fd)) {
     dropped_ += count_lines(text);
     return;
   }
-  // A due gap note goes first, so it needs room too: a line that would fit only without it waits
-  // (is dropped) with the others until both fit.
-  const size_t note_size =
-      dropped_since_note_ != 0 && note_.text ? note_.text(dropped_since_note_).size() : 0;
-  if (unwritten_bytes_ + note_size + text.size() > capacity_) {
+  // A due gap note goes first, so it needs room too: a line that would fit only without it is
+  // dropped with the others until both fit.
+  std::string note;
+  if (dropped_since_note_ != 0 && note_.text && !broken(note_.fd)) {
+    note = note_.text(dropped_since_note_);
+  }
+  if (bounded && unwritten_bytes_ + note.size() + text.size() > capacity_) {
     const uint64_t lines = count_lines(text);
     dropped_ += lines;
     dropped_since_note_ += lines;
     return;
   }
-  note_gap();
+  if (!note.empty()) push(note_.fd, note, false);
+  dropped_since_note_ = 0;
   push(fd, text, false);
 }
 
-void OutputQueue::keep(int fd, std::string_view text) {
-  if (text.empty()) return;
-  std::lock_guard lock(mutex_);
-  if (stopped_ || broken(fd)) {
-    dropped_ += count_lines(text);
-    return;
-  }
-  note_gap();
-  push(fd, text, false);
-}
+void OutputQueue::line(int fd, std::string_view text) { queue_text(fd, text, true); }
+
+void OutputQueue::keep(int fd, std::string_view text) { queue_text(fd, text, false); }
 
 void OutputQueue::transient(int fd, std::string_view text) {
   std::lock_guard lock(mutex_);

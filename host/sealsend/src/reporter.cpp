@@ -269,14 +269,9 @@ void Reporter::on_notice(sender::Severity severity, const char* kind, const std:
 }
 
 void Reporter::on_finished(const sender::Outcome& outcome) {
-  if (options_.tty && !options_.json) {
-    draw_bar(true);
-    // The last bar stays on screen, ended by a newline that is never dropped.
-    if (bar_visible_) {
-      bar_visible_ = false;
-      output_.keep(STDOUT_FILENO, "\n");
-    }
-  }
+  if (options_.tty && !options_.json) draw_bar(true);
+  const std::string clear = clear_bar();
+  if (!clear.empty()) output_.keep(STDOUT_FILENO, clear);
   (void)outcome;
 }
 

@@ -77,8 +77,9 @@ class OutputQueue {
 
   void write_entries();  // the writer thread
   void write_fully(const Entry& entry);
-  bool broken(int fd) const;  // caller holds mutex_
-  void note_gap();            // caller holds mutex_: queue the gap note, if any is due
+  // line() (`bounded`) and keep(): the gap note that is due, then `text`.
+  void queue_text(int fd, std::string_view text, bool bounded);
+  bool broken(int fd) const;                                 // caller holds mutex_
   void push(int fd, std::string_view text, bool transient);  // caller holds mutex_
 
   const size_t capacity_;
