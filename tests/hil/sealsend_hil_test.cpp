@@ -182,19 +182,19 @@ TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {
 // Output that nobody reads while the job runs (stdout and stderr each into a one-page pipe read
 // only afterwards, see sealsend_harness.h): the image's link watchdog never stops the job. 600
 // codes take about 25 s of wall time at --speed 2, long enough for -v to overflow sealsend's
-// output queue.
+// output queue; the wait allows for a sanitizer build that reaches a fraction of --speed.
 TEST(HilSealsend, JsonOutputNobodyReadsChangesNothingTheImageDoes) {
   TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), 600, 41);
   FirmwareSealsim sim(dir, {"--seed", "41", "--trace", dir.file("trace.csv")});
-  expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(120));
+  expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(200));
 }
 
 TEST(HilSealsend, VerboseOutputNobodyReadsIsDroppedAndCountedNeverTheJob) {
   TempDir dir("sealsend_hil");
   const auto codes = write_codes(dir.file("job.txt"), 600, 42);
   FirmwareSealsim sim(dir, {"--seed", "42", "--trace", dir.file("trace.csv")});
-  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(120)), 0u);
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(200)), 0u);
 }
 
 }  // namespace
