@@ -1,6 +1,7 @@
 // sealsend as the user runs it: bad input (each with its message and exit code, in bounded time),
 // and real jobs against sealsim over a real pseudo-tty: 10,000 codes exactly once under faults in
-// both directions, reset and --resume-from, Ctrl-C, a silent controller, a geometry mismatch.
+// both directions, reset and --resume-from, Ctrl-C, a silent controller, a geometry mismatch, and
+// output that nobody reads while the job runs.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -268,6 +269,32 @@ TEST(SealsendSim, SignalsPauseAndResumeTheJob) {
   EXPECT_TRUE(resumed);
   EXPECT_TRUE(held);
   EXPECT_EQ(read_trace(dir.file("trace.csv")).size(), 400u);
+}
+
+// --- output nobody reads (issue 9) -------------------------------------------------------------
+// stdout and stderr each into a one-page pipe that is read only after the job: a paused pager.
+// Before the output queue, sealsend blocked in write() inside its I/O loop, its heartbeats
+// stopped and the controller's link watchdog stopped the carriage mid-job.
+
+TEST(SealsendSim, JsonOutputNobodyReadsChangesNothingTheRobotDoes) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 1500, 31);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "31", "--trace", dir.file("trace.csv")});
+  expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(60));
+}
+
+TEST(SealsendSim, VerboseOutputNobodyReadsIsDroppedAndCountedNeverTheJob) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 2500, 32);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "32", "--trace", dir.file("trace.csv")});
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(90)), 0u);
+}
+
+TEST(SealsendSim, JsonAndVerboseOutputNobodyReadsReportsTheDropsInJson) {
+  TempDir dir;
+  const auto codes = write_codes(dir.file("job.txt"), 2500, 33);
+  Sealsim sim(dir, {"--speed", "10", "--seed", "33", "--trace", dir.file("trace.csv")});
+  EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"--json", "-v"}, codes, seconds(90)), 0u);
 }
 
 }  // namespace

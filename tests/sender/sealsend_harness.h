@@ -7,6 +7,8 @@
 #include <signal.h>
 #include <stdlib.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -218,6 +220,104 @@ inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uin
 
 inline bool contains(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
+}
+
+// sealsend with stdout and stderr each into a one-page pipe that nobody reads while the job runs
+// (issue 9: a paused pager, a terminal after Ctrl-S): what the robot does may not depend on it.
+struct UnreadOutputRun {
+  bool job_done_unread = false;     // sealsim's trace showed every code before anyone read
+  bool waited_for_reader = false;   // sealsend was still running then: its output did not fit
+  std::optional<int> code;
+  std::string out;
+  std::string err;
+  std::string stats;  // sealsim's, after the run
+};
+
+// Streams dir/job.txt (`codes` codes) to `sim` with `args` added, waits up to `job_limit` for
+// sealsim's trace (dir/trace.csv) to hold every code with no one reading, then reads both pipes
+// to the end and stops sealsim.
+inline UnreadOutputRun run_with_unread_output(const TempDir& dir, Sealsim& sim,
+                                              std::vector<std::string> args, size_t codes,
+                                              std::chrono::milliseconds job_limit) {
+  std::vector<std::string> argv = {kSealsend, "--port", sim.pty()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.push_back(dir.file("job.txt"));
+  UnreadOutputRun r;
+  UnreadPipesChild child(argv, 4096);
+  const auto deadline = std::chrono::steady_clock::now() + job_limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (read_trace(dir.file("trace.csv")).size() >= codes) {
+      r.job_done_unread = true;
+      break;
+    }
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  // A moment for the controller's last replies, still unread.
+  std::this_thread::sleep_for(milliseconds(500));
+  r.waited_for_reader = child.running();
+  r.code = child.read_to_end(seconds(60));
+  r.out = child.out();
+  r.err = child.err();
+  r.stats = sim.stop();
+  return r;
+}
+
+// The counts N of every "N lines of output dropped" in `text`, in order.
+inline std::vector<uint64_t> dropped_line_counts(const std::string& text) {
+  std::vector<uint64_t> counts;
+  const std::string what = " lines of output dropped: the terminal or pipe was not read";
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) {
+    size_t begin = at;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(text[begin - 1]))) --begin;
+    if (begin < at) counts.push_back(std::stoull(text.substr(begin, at - begin)));
+  }
+  return counts;
+}
+
+// Runs run_with_unread_output and checks what must hold: the whole job ran while nobody read,
+// with no stop by the controller's link watchdog, and sealsend delivered its summary and exit code
+// once read, with the count of dropped lines (the notes at the gaps adding up to it). Returns the
+// count.
+inline uint64_t expect_unread_output_changed_nothing(const TempDir& dir, Sealsim& sim,
+                                                     std::vector<std::string> args,
+                                                     const std::vector<int>& codes,
+                                                     std::chrono::milliseconds job_limit) {
+  const bool json = std::find(args.begin(), args.end(), "--json") != args.end();
+  const UnreadOutputRun r = run_with_unread_output(dir, sim, std::move(args), codes.size(), job_limit);
+  EXPECT_TRUE(r.job_done_unread) << "the job did not complete while the output was not read\n"
+                                 << r.stats;
+  EXPECT_TRUE(r.waited_for_reader) << "sealsend's output fitted in the pipe: the test proves nothing";
+  EXPECT_EQ(r.code, 0) << r.err.substr(0, 2000) << "\n" << r.stats;
+  EXPECT_TRUE(contains(r.stats, "holds:               0 by the link watchdog")) << r.stats;
+  EXPECT_TRUE(contains(r.stats, "faults:              0")) << r.stats;
+  const auto trace = read_trace(dir.file("trace.csv"));
+  EXPECT_EQ(trace.size(), codes.size()) << r.stats;
+  expect_each_index_once(trace, codes);
+
+  uint64_t dropped = 0, noted = 0;
+  if (json) {
+    const auto summary = summary_of(r.out);
+    EXPECT_EQ(summary.value("done_index", 0u), codes.size()) << r.out;
+    EXPECT_TRUE(summary.contains("output_lines_dropped")) << r.out;
+    dropped = summary.value("output_lines_dropped", uint64_t{0});
+    for (const auto& e : json_lines(r.out)) {
+      if (e.is_object() && e.value("event", "") == "output_dropped") noted += e.value("lines", uint64_t{0});
+    }
+  } else {
+    const size_t summary_at = r.out.find("sealsend summary");
+    EXPECT_NE(summary_at, std::string::npos) << r.out;
+    if (summary_at == std::string::npos) return 0;
+    EXPECT_TRUE(contains(r.out, "sealsend: job done")) << r.out;
+    // The text summary names the dropped lines when there were some.
+    const auto in_summary = dropped_line_counts(r.out.substr(summary_at));
+    EXPECT_LE(in_summary.size(), 1u) << r.out.substr(summary_at);
+    if (!in_summary.empty()) dropped = in_summary[0];
+    for (uint64_t n : dropped_line_counts(r.out.substr(0, summary_at))) noted += n;
+  }
+  EXPECT_EQ(noted, dropped) << "the notes at the gaps add up to the summary's count\n" << r.out;
+  std::printf("%llu lines of output dropped while nobody read (%zu B stdout, %zu B stderr)\n",
+              static_cast<unsigned long long>(dropped), r.out.size(), r.err.size());
+  return dropped;
 }
 
 }  // namespace autoseal::sender::testing
