@@ -4,8 +4,11 @@
 set(AUTOSEAL_QUEUE_CAPACITY 512 CACHE STRING "Code queue capacity (power of two), reported in HELLO")
 
 add_library(autoseal_core STATIC
+  src/code_completion.cpp
   src/code_queue.cpp
-  src/controller.cpp
+  src/controller_endpoint.cpp
+  src/controller_safety.cpp
+  src/controller_states.cpp
   src/motion.cpp
 )
 target_include_directories(autoseal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -2,6 +2,9 @@
 // robot. Portable: no I/O of its own; a board feeds it through board.h. Both entry points run in
 // the main loop, never in an interrupt: control_tick() at the fixed control rate, service() as
 // often as the loop comes round (it drains the RX ring, answers frames and fills the TX ring).
+// One class (one object in the AVR's RAM, calls the compiler can inline), its parts in one file
+// per concern: controller_endpoint.cpp (protocol), controller_states.cpp (job states, boot),
+// controller_safety.cpp (the control tick and its limits), code_completion.cpp.
 #ifndef AUTOSEAL_CORE_CONTROLLER_H
 #define AUTOSEAL_CORE_CONTROLLER_H
 

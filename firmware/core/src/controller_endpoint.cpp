@@ -1,0 +1,301 @@
+// The controller's protocol endpoint: it drains the RX ring into the frame decoder, checks each
+// frame's type and body, answers with ACK, NAK, HELLO or STATUS, queues the codes of CODES frames
+// and frames every reply into the TX ring. It decides nothing about the job: commands go to the
+// state machine (controller_states.cpp), and motion, safety and code completion live in their own
+// parts. One class with the other parts (controller.h), split by concern into files.
+#include "autoseal/core/controller.h"
+#include "autoseal/core/fixed_point.h"
+
+namespace autoseal {
+namespace core {
+
+namespace {
+
+// Worst-case wire size of one reply (STATUS is the largest controller message).
+constexpr size_t kStatusBodySize = 49;
+constexpr size_t kMaxReplyWireSize =
+    cobs_max_encoded_size(kFrameHeaderSize + kStatusBodySize + kFrameCrcSize) + 2;
+// Handling one frame sends at most one reply; a pending STATUS may come on top of it.
+constexpr uint16_t kTxReserve = static_cast<uint16_t>(2 * kMaxReplyWireSize);
+static_assert(kTxReserve <= SerialTx::kCapacity, "TX ring too small for two replies");
+
+bool is_command(uint8_t type) {
+  switch (static_cast<MessageType>(type)) {
+    case MessageType::kStart:
+    case MessageType::kPause:
+    case MessageType::kResume:
+    case MessageType::kAbort:
+    case MessageType::kClearFault:
+      return true;
+    default:
+      return false;
+  }
+}
+
+NakReason nak_for(DecodeResult result) {
+  return result == DecodeResult::kBadLength ? NakReason::kBadLength : NakReason::kBadField;
+}
+
+}  // namespace
+
+void Controller::service() {
+  // At most one frame sent or one received frame handled per call, so a main-loop pass stays
+  // well inside one control period on the AVR and the next tick is never late.
+  if (ack_pending_) {
+    if (tx_.free_space() < kMaxReplyWireSize) return;  // it must go before any later reply
+    ack_pending_ = false;
+    send_ack(ack_pending_seq_);
+    return;
+  }
+  if (hello_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
+    hello_pending_ = false;
+    send_hello();
+    return;
+  }
+  if (status_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
+    status_pending_ = false;
+    send_status();
+    return;
+  }
+  uint8_t byte = 0;
+  while (tx_.free_space() >= kTxReserve && rx_.pop(&byte)) {
+    const FrameStatus status = decoder_.push(byte);
+    if (status != FrameStatus::kPending) {
+      handle_frame(status);
+      return;
+    }
+  }
+}
+
+void Controller::handle_frame(FrameStatus status) {
+  if (status != FrameStatus::kFrame) {
+    count_saturated(status == FrameStatus::kBadCrc ? &link_.crc_errors : &link_.framing_errors);
+    if (!corrupt_nak_sent_ || tick_ - last_corrupt_nak_tick_ >= corrupt_nak_interval_ticks_) {
+      corrupt_nak_sent_ = true;
+      last_corrupt_nak_tick_ = tick_;
+      send_nak(0, NakReason::kCorruptFrame);
+    }
+    return;
+  }
+  count_saturated(&link_.frames_ok);
+  const uint8_t type = decoder_.type();
+  const uint8_t seq = decoder_.seq();
+  if (!is_host_message(type)) {
+    send_nak(seq, NakReason::kUnknownType);
+    return;
+  }
+  last_rx_tick_ = tick_;
+  if (is_command(type)) {
+    handle_command(type, seq);
+    return;
+  }
+  switch (static_cast<MessageType>(type)) {
+    case MessageType::kConnect: {
+      const DecodeResult r = empty_body_result();
+      if (r == DecodeResult::kOk) {
+        send_hello();
+      } else {
+        send_nak(seq, nak_for(r));
+      }
+      return;
+    }
+    case MessageType::kGetStatus: {
+      const DecodeResult r = empty_body_result();
+      if (r == DecodeResult::kOk) {
+        send_status();
+      } else {
+        send_nak(seq, nak_for(r));
+      }
+      return;
+    }
+    case MessageType::kHeartbeat: {
+      const DecodeResult r = empty_body_result();
+      if (r == DecodeResult::kOk) {
+        send_ack(seq);
+      } else {
+        send_nak(seq, nak_for(r));
+      }
+      return;
+    }
+    case MessageType::kCodes:
+      handle_codes(seq);
+      return;
+    default:
+      send_nak(seq, NakReason::kUnknownType);
+      return;
+  }
+}
+
+// CONNECT, GET_STATUS, HEARTBEAT, PAUSE, RESUME, ABORT and CLEAR_FAULT have no body (messages.h);
+// one check for all, rather than a decoder instance per type in the firmware's flash.
+DecodeResult Controller::empty_body_result() const {
+  return decoder_.body_size() == 0 ? DecodeResult::kOk : DecodeResult::kBadLength;
+}
+
+void Controller::handle_command(uint8_t type, uint8_t seq) {
+  // Length and fields first: a malformed retransmission is refused, not taken for a duplicate.
+  DecodeResult r = DecodeResult::kOk;
+  StartMsg start = {};
+  switch (static_cast<MessageType>(type)) {
+    case MessageType::kStart: r = decode_message(decoder_, &start); break;
+    case MessageType::kPause:
+    case MessageType::kResume:
+    case MessageType::kAbort:
+    case MessageType::kClearFault: r = empty_body_result(); break;
+    default: break;
+  }
+  if (r != DecodeResult::kOk) {
+    send_nak(seq, nak_for(r));
+    return;
+  }
+  if (last_command_type_ == type && last_command_seq_ == seq) {
+    count_saturated(&link_.duplicates);
+    send_ack(seq);
+    return;
+  }
+  NakReason reason = NakReason::kBadState;
+  bool accepted = false;
+  if (type == static_cast<uint8_t>(MessageType::kStart)) {
+    accepted = state_ == ControllerState::kIdle;
+    if (accepted) start_job(start);
+  } else {
+    accepted = execute_command(type, &reason);
+  }
+  if (!accepted) {
+    send_nak(seq, reason);
+    return;
+  }
+  last_command_type_ = type;
+  last_command_seq_ = seq;
+  send_ack(seq);
+}
+
+void Controller::handle_codes(uint8_t seq) {
+  CodesMsg codes;
+  const DecodeResult r = decode_message(decoder_, &codes);
+  if (r != DecodeResult::kOk) {
+    send_nak(seq, nak_for(r));
+    return;
+  }
+  if (state_ != ControllerState::kRunning && state_ != ControllerState::kStopping &&
+      state_ != ControllerState::kHold) {
+    send_nak(seq, NakReason::kBadState);
+    return;
+  }
+  const uint32_t next = queue_.next_index();
+  const uint32_t end = codes.first_index + codes.count;  // is_valid keeps this from overflowing
+  if (codes.first_index < first_index_ || end > end_index_) {
+    send_nak(seq, NakReason::kBadField);
+    return;
+  }
+  if (codes.first_index > next) {
+    send_nak(seq, NakReason::kGap);
+    return;
+  }
+  if (end <= next) {
+    count_saturated(&link_.duplicates);
+    send_ack(seq);
+    return;
+  }
+  if (queue_.free_space() == 0) {
+    send_nak(seq, NakReason::kQueueFull);
+    return;
+  }
+  if (codes.first_index < next) count_saturated(&link_.duplicates);
+  const uint16_t skip = static_cast<uint16_t>(next - codes.first_index);
+  queue_.push_packed(codes.packed, skip, static_cast<uint16_t>(codes.count - skip));
+  // The ACK goes out in the next pass: queueing and answering in one would make the longest
+  // main-loop pass on the AVR.
+  ack_pending_ = true;
+  ack_pending_seq_ = seq;
+}
+
+template <typename Message>
+void Controller::send(const Message& message) {
+  // Only the body is per message type; framing and queueing are shared (flash on the AVR).
+  uint8_t body[kMaxBodySize];
+  ByteWriter writer(body, sizeof body);
+  write_body(message, writer);
+  const bool valid = writer.ok() && is_valid(message);
+  send_frame(static_cast<uint8_t>(Message::kType), body, valid ? writer.size() : 0, valid);
+}
+
+void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
+  uint8_t wire[kMaxWireFrameSize];
+  const size_t n = valid ? encode_frame(type, tx_seq_, body, body_size, wire, sizeof wire) : 0;
+  // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
+  if (n == 0 || n + 1 > tx_.free_space()) {
+    // An unencodable reply or a full ring is a firmware bug: every caller checked for room.
+    enter_fault(FaultCode::kInternal);
+    return;
+  }
+  ++tx_seq_;
+  tx_.push(kFrameDelimiter);
+  for (size_t i = 0; i < n; ++i) {
+    tx_.push(wire[i]);
+  }
+}
+
+void Controller::send_ack(uint8_t seq) {
+  AckMsg ack;
+  ack.session_id = session_id_;
+  ack.acked_seq = seq;
+  ack.state = state_;
+  ack.next_index = queue_.next_index();
+  ack.done_index = queue_.done_index();
+  ack.credit = queue_.free_space();
+  send(ack);
+}
+
+void Controller::send_nak(uint8_t seq, NakReason reason) {
+  NakMsg nak;
+  nak.session_id = session_id_;
+  nak.rejected_seq = seq;
+  nak.reason = reason;
+  nak.next_index = queue_.next_index();
+  count_saturated(&link_.naks_sent);
+  send(nak);
+}
+
+void Controller::send_status() { send(status()); }
+
+void Controller::send_hello() { send(hello()); }
+
+HelloMsg Controller::hello() const {
+  HelloMsg h;
+  h.protocol_version = kProtocolVersion;
+  h.firmware_major = kFirmwareMajor;
+  h.firmware_minor = kFirmwareMinor;
+  h.firmware_patch = kFirmwarePatch;
+  h.session_id = session_id_;
+  h.queue_capacity = CodeQueue::kCapacity;
+  h.counts_per_step = counts_per_step_;
+  h.step_um = config_.step_um;
+  h.max_codes_per_frame = kMaxCodesPerFrame;
+  h.reset_cause = reset_cause_;
+  h.previous_session_id = previous_session_id_;
+  h.previous_done_index = previous_done_index_;
+  return h;
+}
+
+StatusMsg Controller::status() const {
+  StatusMsg s;
+  s.session_id = session_id_;
+  s.state = state_;
+  s.fault = fault_;
+  s.hold_reason = hold_reason_;
+  s.done_index = queue_.done_index();
+  s.next_index = queue_.next_index();
+  s.end_index = end_index_;
+  s.position_x_steps = done_position_.x;
+  s.position_y_steps = done_position_.y;
+  s.encoder_x = sample_.encoder_x;
+  s.encoder_y = sample_.encoder_y;
+  s.queue_used = queue_.used();
+  s.underruns = underruns_;
+  s.link = link_;
+  return s;
+}
+
+}  // namespace core
+}  // namespace autoseal
