@@ -74,6 +74,25 @@ const char* fault_code_name(FaultCode fault) {
   return "unknown fault";
 }
 
+const char* internal_fault_name(InternalFault reason) {
+  switch (reason) {
+    case InternalFault::kNone: return "none";
+    case InternalFault::kReplyUnencodable: return "internal: a reply could not be encoded";
+    case InternalFault::kTxRingFull: return "internal: no room in the TX ring for a reply";
+    case InternalFault::kReferenceOutsideQueue:
+      return "internal: the path reference left the queued codes";
+    case InternalFault::kCompletionMismatch:
+      return "internal: completed codes do not reach their target";
+  }
+  return "internal: unknown reason";
+}
+
+const char* fault_description(FaultCode fault, InternalFault reason) {
+  return fault == FaultCode::kInternal && reason != InternalFault::kNone
+             ? internal_fault_name(reason)
+             : fault_code_name(fault);
+}
+
 const char* hold_reason_name(HoldReason reason) {
   switch (reason) {
     case HoldReason::kNone: return "none";
@@ -177,6 +196,8 @@ bool is_valid(const NakMsg& m) {
 bool is_valid(const StatusMsg& m) {
   return m.session_id != 0 && below(static_cast<uint8_t>(m.state), kControllerStateCount) &&
          below(static_cast<uint8_t>(m.fault), kFaultCodeCount) &&
+         below(static_cast<uint8_t>(m.internal_fault), kInternalFaultCount) &&
+         (m.fault == FaultCode::kInternal) == (m.internal_fault != InternalFault::kNone) &&
          below(static_cast<uint8_t>(m.hold_reason), kHoldReasonCount) &&
          m.done_index <= m.next_index &&
          (m.state == ControllerState::kFault) == (m.fault != FaultCode::kNone);
@@ -309,6 +330,7 @@ void write_body(const StatusMsg& m, ByteWriter& w) {
   w.u32(m.session_id);
   write_enum(w, m.state);
   write_enum(w, m.fault);
+  write_enum(w, m.internal_fault);
   write_enum(w, m.hold_reason);
   w.u32(m.done_index);
   w.u32(m.next_index);
@@ -324,12 +346,15 @@ void write_body(const StatusMsg& m, ByteWriter& w) {
   w.u16(m.link.framing_errors);
   w.u16(m.link.duplicates);
   w.u16(m.link.naks_sent);
+  w.u16(m.link.uart_overruns);
+  w.u16(m.link.uart_frame_errors);
 }
 
 bool read_body(ByteReader& r, StatusMsg* m) {
   m->session_id = r.u32();
   m->state = read_enum<ControllerState>(r);
   m->fault = read_enum<FaultCode>(r);
+  m->internal_fault = read_enum<InternalFault>(r);
   m->hold_reason = read_enum<HoldReason>(r);
   m->done_index = r.u32();
   m->next_index = r.u32();
@@ -345,6 +370,8 @@ bool read_body(ByteReader& r, StatusMsg* m) {
   m->link.framing_errors = r.u16();
   m->link.duplicates = r.u16();
   m->link.naks_sent = r.u16();
+  m->link.uart_overruns = r.u16();
+  m->link.uart_frame_errors = r.u16();
   return r.done() && is_valid(*m);
 }
 

@@ -6,6 +6,8 @@
 
 #include <cstring>
 #include <random>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace autoseal {
@@ -83,7 +85,7 @@ StatusMsg sample_status() {
   m.encoder_y = 165600;
   m.queue_used = 300;
   m.underruns = 2;
-  m.link = {1000, 3, 4, 5, 6};
+  m.link = {1000, 3, 4, 5, 6, 7, 8};
   return m;
 }
 
@@ -114,7 +116,7 @@ TEST(Messages, HelloRoundTrip) {
 
 TEST(Messages, HelloBodyLayoutIsLittleEndian) {
   const Bytes body = body_of(sample_hello());
-  const Bytes expected = {0x01, 0x01, 0x02, 0x03, 0x01, 0xEE, 0xFF, 0xC0, 0x00, 0x02,
+  const Bytes expected = {kProtocolVersion, 0x01, 0x02, 0x03, 0x01, 0xEE, 0xFF, 0xC0, 0x00, 0x02,
                           0xE0, 0x01, 0xE2, 0x04, 0xF0, 0x02, 0x78, 0x56, 0x34, 0x12,
                           0x2C, 0x01, 0x00, 0x00};
   EXPECT_EQ(body, expected);
@@ -159,6 +161,82 @@ TEST(Messages, StatusRoundTrip) {
   EXPECT_EQ(out.underruns, 2);
   EXPECT_EQ(out.link.frames_ok, 1000);
   EXPECT_EQ(out.link.naks_sent, 6);
+  EXPECT_EQ(out.link.uart_overruns, 7);
+  EXPECT_EQ(out.link.uart_frame_errors, 8);
+  EXPECT_EQ(out.internal_fault, InternalFault::kNone);
+}
+
+TEST(Messages, StatusBodyLayoutCarriesTheInternalReasonAndTheUartCounts) {
+  StatusMsg m = sample_status();
+  m.state = ControllerState::kFault;
+  m.fault = FaultCode::kInternal;
+  m.internal_fault = InternalFault::kCompletionMismatch;
+  m.hold_reason = HoldReason::kNone;
+  const Bytes body = body_of(m);
+  ASSERT_EQ(body.size(), kStatusBodySize);
+  EXPECT_EQ(body[4], 4);  // FAULT
+  EXPECT_EQ(body[5], 6);  // kInternal
+  EXPECT_EQ(body[6], 4);  // kCompletionMismatch
+  EXPECT_EQ(body[7], 0);  // hold_reason
+  EXPECT_EQ(body[8], 0xF4);  // done_index 500, little-endian
+  EXPECT_EQ(body[9], 0x01);
+  EXPECT_EQ((Bytes{body[50], body[51], body[52], body[53]}), (Bytes{7, 0, 8, 0}));
+  StatusMsg out{};
+  ASSERT_EQ(round_trip(wire_of(m), &out), DecodeResult::kOk);
+  EXPECT_EQ(out.internal_fault, InternalFault::kCompletionMismatch);
+}
+
+TEST(Messages, EveryBodyHasTheSizeItsConstantSays) {
+  EXPECT_EQ(body_of(sample_hello()).size(), kHelloBodySize);
+  EXPECT_EQ(body_of(sample_ack()).size(), kAckBodySize);
+  EXPECT_EQ(body_of(NakMsg{5, 9, NakReason::kGap, 77}).size(), kNakBodySize);
+  EXPECT_EQ(body_of(sample_status()).size(), kStatusBodySize);
+  EXPECT_EQ(body_of(StartMsg{0, 1}).size(), kStartBodySize);
+  EXPECT_EQ(body_of(ConnectMsg{}).size(), kEmptyBodySize);
+  EXPECT_EQ(body_of(HeartbeatMsg{}).size(), kEmptyBodySize);
+  // A STATUS one byte short or long is a length error, not a misread.
+  Bytes body = body_of(sample_status());
+  StatusMsg out{};
+  body.push_back(0);
+  EXPECT_EQ(decode_body(body, &out), DecodeResult::kBadLength);
+  body.resize(kStatusBodySize - 1);
+  EXPECT_EQ(decode_body(body, &out), DecodeResult::kBadLength);
+}
+
+TEST(Messages, InternalReasonIsThereExactlyWithAnInternalFault) {
+  StatusMsg out{};
+  StatusMsg s = sample_status();
+  s.state = ControllerState::kFault;
+  s.hold_reason = HoldReason::kNone;
+  s.fault = FaultCode::kInternal;
+  s.internal_fault = InternalFault::kNone;  // an internal fault must say why
+  EXPECT_EQ(decode_body(body_of(s), &out), DecodeResult::kBadField);
+  s.internal_fault = static_cast<InternalFault>(kInternalFaultCount);
+  EXPECT_EQ(decode_body(body_of(s), &out), DecodeResult::kBadField);
+  s.fault = FaultCode::kStallX;  // a reason with another fault
+  s.internal_fault = InternalFault::kTxRingFull;
+  EXPECT_EQ(decode_body(body_of(s), &out), DecodeResult::kBadField);
+  for (uint8_t v = 1; v < kInternalFaultCount; ++v) {
+    s.fault = FaultCode::kInternal;
+    s.internal_fault = static_cast<InternalFault>(v);
+    EXPECT_EQ(decode_body(body_of(s), &out), DecodeResult::kOk) << int(v);
+  }
+}
+
+TEST(Messages, InternalReasonsHaveDistinctWords) {
+  std::set<std::string> seen;
+  for (uint8_t v = 1; v < kInternalFaultCount; ++v) {
+    const auto reason = static_cast<InternalFault>(v);
+    const std::string name = internal_fault_name(reason);
+    EXPECT_EQ(name.rfind("internal: ", 0), 0u) << name;
+    EXPECT_TRUE(seen.insert(name).second) << name;
+    EXPECT_EQ(fault_description(FaultCode::kInternal, reason), name);
+  }
+  EXPECT_STREQ(internal_fault_name(InternalFault::kNone), "none");
+  EXPECT_STREQ(fault_description(FaultCode::kStallY, InternalFault::kNone),
+               fault_code_name(FaultCode::kStallY));
+  EXPECT_STREQ(internal_fault_name(static_cast<InternalFault>(kInternalFaultCount)),
+               "internal: unknown reason");
 }
 
 TEST(Messages, EmptyMessagesRoundTripAndRefuseABody) {

@@ -75,7 +75,12 @@ std::vector<Example> examples() {
   status.encoder_y = 12000;
   status.queue_used = 203;
   status.underruns = 0;
-  status.link = {41, 0, 1, 0, 1};
+  status.link = {41, 0, 1, 0, 1, 2, 0};
+
+  StatusMsg internal = status;
+  internal.fault = FaultCode::kInternal;
+  internal.internal_fault = InternalFault::kReferenceOutsideQueue;
+  internal.link = {41, 0, 1, 0, 1, 0, 0};
 
   return {
       {"CONNECT", wire_line(ConnectMsg{}, 0x00)},
@@ -91,6 +96,7 @@ std::vector<Example> examples() {
       {"CLEAR_FAULT", wire_line(ClearFaultMsg{}, 0x09)},
       {"GET_STATUS", wire_line(GetStatusMsg{}, 0x0A)},
       {"STATUS", wire_line(status, 0x03)},
+      {"STATUS internal", wire_line(internal, 0x04)},
   };
 }
 
@@ -105,7 +111,7 @@ TEST(ProtocolDoc, EveryWorkedExampleMatchesTheEncoder) {
 
 TEST(ProtocolDoc, StatesLimitsAndTypesAreTheCodes) {
   const std::string doc = document();
-  const std::vector<std::string> facts = {
+  std::vector<std::string> facts = {
       "| 0x01 | CONNECT", "| 0x02 | START", "| 0x03 | CODES", "| 0x04 | PAUSE",
       "| 0x05 | RESUME", "| 0x06 | ABORT", "| 0x07 | HEARTBEAT", "| 0x08 | CLEAR_FAULT",
       "| 0x09 | GET_STATUS", "| 0x81 | HELLO", "| 0x82 | ACK", "| 0x83 | NAK", "| 0x84 | STATUS",
@@ -113,7 +119,17 @@ TEST(ProtocolDoc, StatesLimitsAndTypesAreTheCodes) {
       "max body " + std::to_string(kMaxBodySize) + " bytes",
       "max " + std::to_string(kMaxCodesPerFrame) + " codes per frame",
       "protocol version " + std::to_string(kProtocolVersion),
+      "### HELLO (0x81), " + std::to_string(kHelloBodySize) + " bytes",
+      "### START (0x02), " + std::to_string(kStartBodySize) + " bytes",
+      "### ACK (0x82), " + std::to_string(kAckBodySize) + " bytes",
+      "### NAK (0x83), " + std::to_string(kNakBodySize) + " bytes",
+      "### STATUS (0x84), " + std::to_string(kStatusBodySize) + " bytes",
+      "see below, " + std::to_string(kStatusBodySize) + " bytes",
   };
+  for (uint8_t v = 0; v < kInternalFaultCount; ++v) {
+    const auto reason = static_cast<InternalFault>(v);
+    facts.push_back("| " + std::to_string(v) + " | " + internal_fault_name(reason) + " |");
+  }
   for (const std::string& fact : facts) {
     EXPECT_NE(doc.find(fact), std::string::npos) << "docs/protocol.md lacks: " << fact;
   }

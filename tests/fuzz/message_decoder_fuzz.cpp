@@ -1,5 +1,6 @@
 // Decodes arbitrary bodies as every message type: no out-of-bounds access or undefined
-// behaviour, and a body that decodes must re-encode to the same bytes.
+// behaviour, a body that decodes must re-encode to the same bytes, and a fixed-size message
+// decodes only from a body of the size messages.h gives it.
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
@@ -8,6 +9,15 @@
 
 namespace {
 
+// The body size messages.h gives a message type; CODES varies (SIZE_MAX: not checked).
+size_t fixed_size(const autoseal::StartMsg*) { return autoseal::kStartBodySize; }
+size_t fixed_size(const autoseal::HelloMsg*) { return autoseal::kHelloBodySize; }
+size_t fixed_size(const autoseal::AckMsg*) { return autoseal::kAckBodySize; }
+size_t fixed_size(const autoseal::NakMsg*) { return autoseal::kNakBodySize; }
+size_t fixed_size(const autoseal::StatusMsg*) { return autoseal::kStatusBodySize; }
+size_t fixed_size(const autoseal::CodesMsg*) { return SIZE_MAX; }
+size_t fixed_size(const void*) { return autoseal::kEmptyBodySize; }
+
 template <typename M>
 void check(const uint8_t* body, size_t size) {
   M message;
@@ -15,6 +25,10 @@ void check(const uint8_t* body, size_t size) {
   if (autoseal::decode_message(static_cast<uint8_t>(M::kType), body, size, &message) !=
       autoseal::DecodeResult::kOk) {
     return;
+  }
+  const size_t expected = fixed_size(static_cast<const M*>(nullptr));
+  if (expected != SIZE_MAX && size != expected) {
+    __builtin_trap();
   }
   uint8_t again[autoseal::kMaxBodySize];
   autoseal::ByteWriter writer(again, sizeof again);

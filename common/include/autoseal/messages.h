@@ -12,7 +12,24 @@
 
 namespace autoseal {
 
-constexpr uint8_t kProtocolVersion = 1;
+// 2: STATUS carries the internal fault's sub-reason and the UART's overrun and frame-error counts.
+constexpr uint8_t kProtocolVersion = 2;
+
+// Body sizes in bytes, one per message (the layouts in docs/protocol.md; messages_test checks
+// every encoded body against them). CONNECT, PAUSE, RESUME, ABORT, HEARTBEAT, CLEAR_FAULT and
+// GET_STATUS have no body.
+constexpr size_t kEmptyBodySize = 0;
+constexpr size_t kStartBodySize = 8;
+constexpr size_t kHelloBodySize = 24;
+constexpr size_t kAckBodySize = 16;
+constexpr size_t kNakBodySize = 10;
+constexpr size_t kStatusBodySize = 54;
+// The largest reply: what the controller reserves TX room for.
+constexpr size_t kMaxControllerBodySize = kStatusBodySize;
+static_assert(kHelloBodySize <= kMaxControllerBodySize && kAckBodySize <= kMaxControllerBodySize &&
+                  kNakBodySize <= kMaxControllerBodySize,
+              "STATUS is the largest controller message");
+static_assert(kMaxControllerBodySize <= kMaxBodySize, "every reply fits one frame");
 
 // Codes per CODES frame: body = 4 (index) + 1 (count) + count / 2 rounded up.
 constexpr uint8_t kMaxCodesPerFrame = 240;
@@ -63,6 +80,21 @@ enum class FaultCode : uint8_t {
 };
 constexpr uint8_t kFaultCodeCount = 7;
 const char* fault_code_name(FaultCode fault);
+
+// Which firmware invariant broke, for FaultCode::kInternal (kNone with every other fault): one
+// value per place in the core that raises it.
+enum class InternalFault : uint8_t {
+  kNone = 0,
+  kReplyUnencodable = 1,      // a reply failed its own validity check or did not encode
+  kTxRingFull = 2,            // a reply found no room in the TX ring although room was checked
+  kReferenceOutsideQueue = 3, // the path reference's index left [done_index, next_index]
+  kCompletionMismatch = 4,    // completed codes did not add up to the target they reached
+};
+constexpr uint8_t kInternalFaultCount = 5;
+// "internal: <what broke>", or "none" for kNone.
+const char* internal_fault_name(InternalFault reason);
+// The fault in words, the internal sub-reason included ("internal: ..."): what a user is shown.
+const char* fault_description(FaultCode fault, InternalFault reason);
 
 enum class HoldReason : uint8_t {
   kNone = 0,
@@ -189,6 +221,10 @@ struct LinkCounters {
   uint16_t framing_errors;  // kBadCobs, kTooLong, kTooShort, kBadLength
   uint16_t duplicates;      // CODES frames (or parts) already held, and repeated commands
   uint16_t naks_sent;
+  // The board's UART receiver since boot: bytes lost to an overrun (the hardware's or a full RX
+  // ring) and bytes with a frame error (bad stop bit: wrong baud rate or line noise).
+  uint16_t uart_overruns;
+  uint16_t uart_frame_errors;
 };
 
 struct StatusMsg {
@@ -196,6 +232,7 @@ struct StatusMsg {
   uint32_t session_id;
   ControllerState state;
   FaultCode fault;
+  InternalFault internal_fault;  // kNone unless fault is kInternal
   HoldReason hold_reason;
   uint32_t done_index;
   uint32_t next_index;
