@@ -22,6 +22,7 @@ void WireMonitor::feed(const uint8_t* data, size_t size) {
       view_.session_id = status.session_id;
       view_.state = status.state;
       view_.fault = status.fault;
+      view_.internal_fault = status.internal_fault;
       view_.done_index = status.done_index;
       view_.end_index = status.end_index;
       view_.underruns = status.underruns;
@@ -59,6 +60,7 @@ class HostMachine final : public Machine {
     ControllerView v;
     v.state = c.state();
     v.fault = c.fault();
+    v.internal_fault = c.internal_fault();
     v.session_id = c.session_id();
     v.done_index = c.queue().done_index();
     v.end_index = c.end_index();

@@ -340,7 +340,7 @@ int run(const Options& opt) {
     }
     if (in_job(v.state)) stats.underruns = v.underruns;
     if (fault_name_pending && v.fault != FaultCode::kNone) {
-      stats.fault_names.push_back(fault_code_name(v.fault));
+      stats.fault_names.push_back(fault_description(v.fault, v.internal_fault));
       fault_name_pending = false;
     }
     if (in_job(v.state) && contour.active()) {
@@ -368,7 +368,7 @@ int run(const Options& opt) {
       if (v.state == ControllerState::kFault) {
         ++stats.faults;
         fault_name_pending = v.fault == FaultCode::kNone;
-        if (!fault_name_pending) stats.fault_names.push_back(fault_code_name(v.fault));
+        if (!fault_name_pending) stats.fault_names.push_back(fault_description(v.fault, v.internal_fault));
         if (opt.exit_after_job) {
           exit_code = 1;
           finish();
@@ -454,9 +454,10 @@ int run(const Options& opt) {
     std::printf("  e-stop pressed:      never\n");
   }
   std::printf("  link (%s): frames ok %u, crc errors %u, framing errors %u, "
-              "duplicates %u, naks %u, rx overruns %u\n",
+              "duplicates %u, naks %u, uart overruns %u, uart frame errors %u\n",
               firmware ? "last STATUS" : "this session", link.frames_ok, link.crc_errors,
-              link.framing_errors, link.duplicates, link.naks_sent, machine->rx_overruns());
+              link.framing_errors, link.duplicates, link.naks_sent, link.uart_overruns,
+              link.uart_frame_errors);
   const auto& ri = rx_faults.counts();
   const auto& ti = tx_faults.counts();
   std::printf("  injected to controller: corrupted %llu, dropped %llu, duplicated %llu, bursts %llu\n",
@@ -528,12 +529,13 @@ int main(int argc, char** argv) {
                  "Press the e-stop at S seconds of simulated time; it stays pressed")
       ->check(CLI::NonNegativeNumber);
   app.footer(
-      "Stats: following error is the controller's reference minus its encoders (host core only;\n"
+      std::string("Stats: following error is the controller's reference minus its encoders (host core only;\n"
       "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
       "against the planned lattice path, the same figure for both. With --firmware the link\n"
       "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
       "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
-      "heartbeats survives a lost one while --speed stays at or below 2.5.");
+      "heartbeats survives a lost one while --speed stays at or below 2.5.\n\n") +
+      sim::controller_params_help());
   CLI11_PARSE(app, argc, argv);
   if (!opt.firmware.empty() && opt.speed > 2.5) {
     std::fprintf(stderr,

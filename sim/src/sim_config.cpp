@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,64 +19,77 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-template <typename T>
-bool assign(T& field, double value) {
-  if (!std::isfinite(value) || value != std::floor(value) ||
-      value < static_cast<double>(std::numeric_limits<T>::lowest()) ||
-      value > static_cast<double>(std::numeric_limits<T>::max())) {
-    return false;
-  }
-  field = static_cast<T>(value);
-  return true;
+// The controller list of controller_config.h as data: name, range, default and meaning.
+const ControllerParam kControllerParams[] = {
+#define AUTOSEAL_PARAM_INFO(type, name, value, lo, hi, meaning) \
+  {#name, lo, hi, static_cast<double>(value), meaning},
+    AUTOSEAL_CONTROLLER_PARAMS(AUTOSEAL_PARAM_INFO)
+#undef AUTOSEAL_PARAM_INFO
+};
+
+// Every parameter is a whole number inside its range (checked in double, before any cast, so
+// nothing above the field's type is truncated).
+bool in_param_range(double value, double lo, double hi) {
+  return std::isfinite(value) && value == std::floor(value) && value >= lo && value <= hi;
+}
+
+std::string number(double value) {
+  std::ostringstream os;
+  os << value;
+  return os.str();
+}
+
+std::string range_text(double lo, double hi, bool integer) {
+  return (integer ? "whole number " : "") + number(lo) + " .. " + number(hi);
 }
 
 }  // namespace
 
-bool set_controller_param(core::ControllerConfig& c, std::string_view name, double value) {
-  if (name == "blend") {
-    if (value != 0 && value != 1) return false;
-    c.blend = value != 0;
-    return true;
+std::span<const ControllerParam> controller_params() { return kControllerParams; }
+
+ParamResult set_controller_param(core::ControllerConfig& c, std::string_view name, double value) {
+#define AUTOSEAL_PARAM_SET(type, field, dflt, lo, hi, meaning)     \
+  if (name == #field) {                                            \
+    if (!in_param_range(value, lo, hi)) return ParamResult::kOutOfRange; \
+    c.field = static_cast<type>(value);                            \
+    return ParamResult::kSet;                                      \
   }
-#define AUTOSEAL_FIELD(field) \
-  if (name == #field) return assign(c.field, value);
-  AUTOSEAL_FIELD(counts_per_rev)
-  AUTOSEAL_FIELD(lead_um)
-  AUTOSEAL_FIELD(step_um)
-  AUTOSEAL_FIELD(cruise_speed_q8)
-  AUTOSEAL_FIELD(accel_q8)
-  AUTOSEAL_FIELD(junction_dv_q8)
-  AUTOSEAL_FIELD(min_speed_q8)
-  AUTOSEAL_FIELD(tolerance_counts)
-  AUTOSEAL_FIELD(settle_speed_counts)
-  AUTOSEAL_FIELD(max_codes_ahead)
-  AUTOSEAL_FIELD(ff_q8)
-  AUTOSEAL_FIELD(kp_q8)
-  AUTOSEAL_FIELD(kd_q8)
-  AUTOSEAL_FIELD(ki_q8)
-  AUTOSEAL_FIELD(integral_limit_pwm)
-  AUTOSEAL_FIELD(friction_ff_pwm)
-  AUTOSEAL_FIELD(hold_deadband_counts)
-  AUTOSEAL_FIELD(link_timeout_ms)
-  AUTOSEAL_FIELD(corrupt_nak_interval_ms)
-  AUTOSEAL_FIELD(following_error_limit_counts)
-  AUTOSEAL_FIELD(stall_pwm)
-  AUTOSEAL_FIELD(stall_ms)
-#undef AUTOSEAL_FIELD
-  return false;
+  AUTOSEAL_CONTROLLER_PARAMS(AUTOSEAL_PARAM_SET)
+#undef AUTOSEAL_PARAM_SET
+  return ParamResult::kUnknown;
 }
 
 std::vector<std::string> controller_param_names() {
-  return {"counts_per_rev", "lead_um", "step_um", "cruise_speed_q8", "accel_q8",
-          "junction_dv_q8", "min_speed_q8", "blend", "tolerance_counts", "settle_speed_counts",
-          "max_codes_ahead", "ff_q8", "kp_q8", "kd_q8", "ki_q8", "integral_limit_pwm",
-          "friction_ff_pwm", "hold_deadband_counts", "link_timeout_ms",
-          "corrupt_nak_interval_ms", "following_error_limit_counts", "stall_pwm", "stall_ms"};
+  std::vector<std::string> names;
+  for (const ControllerParam& p : kControllerParams) names.emplace_back(p.name);
+  return names;
+}
+
+std::string controller_params_help() {
+  std::ostringstream os;
+  os << "Controller keys of --config (controller.<name> = value, whole numbers; host core only):\n";
+  for (const ControllerParam& p : kControllerParams) {
+    os << "  controller." << p.name << "  " << number(p.min) << " .. " << number(p.max)
+       << " (default " << number(p.default_value) << "): " << p.meaning << "\n";
+  }
+  os << "  and counts_per_rev * step_um / lead_um (counts per step) must be 1 .. 65535.\n";
+  return os.str();
+}
+
+std::string controller_params_markdown() {
+  std::ostringstream os;
+  os << "| key | default | range | meaning |\n|---|---|---|---|\n";
+  for (const ControllerParam& p : kControllerParams) {
+    os << "| `controller." << p.name << "` | " << number(p.default_value) << " | "
+       << number(p.min) << " .. " << number(p.max) << " | " << p.meaning << " |\n";
+  }
+  return os.str();
 }
 
 void parse_sim_config(std::string_view text, std::string_view origin, SimConfig& config,
                       std::vector<std::string>* controller_keys) {
   int line_number = 0;
+  int geometry_line = 0;  // the last line that set a key counts_per_step depends on
   while (!text.empty()) {
     const size_t eol = text.find('\n');
     std::string_view line = text.substr(0, eol);
@@ -102,14 +116,39 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
       fail("`" + std::string(value_text) + "` is not a number");
     }
     constexpr std::string_view kController = "controller.";
-    const bool ok = key.starts_with(kController)
-                        ? set_controller_param(config.controller, key.substr(kController.size()), value)
-                        : set_plant_param(config.plant, key, value);
-    if (!ok) fail("unknown key or value out of range: `" + std::string(key) + "`");
-    if (controller_keys != nullptr && key.starts_with(kController)) {
+    const bool controller = key.starts_with(kController);
+    const std::string_view name = controller ? key.substr(kController.size()) : key;
+    const ParamResult result = controller ? set_controller_param(config.controller, name, value)
+                                          : set_plant_param(config.plant, name, value);
+    if (result == ParamResult::kUnknown) fail("unknown key `" + std::string(key) + "`");
+    if (result == ParamResult::kOutOfRange) {
+      std::string range;
+      if (controller) {
+        for (const ControllerParam& p : kControllerParams) {
+          if (name == p.name) range = range_text(p.min, p.max, true);
+        }
+      } else if (const std::optional<ParamRange> r = plant_param_range(name)) {
+        range = range_text(r->min, r->max, r->integer);
+      }
+      fail("`" + std::string(key) + "` = " + std::string(value_text) + " is out of range: " +
+           range);
+    }
+    if (controller && (name == "counts_per_rev" || name == "step_um" || name == "lead_um")) {
+      geometry_line = line_number;
+    }
+    if (controller_keys != nullptr && controller) {
       controller_keys->push_back(std::string(origin) + ":" + std::to_string(line_number) + ": " +
                                  std::string(key));
     }
+  }
+  const uint32_t cps = core::counts_per_step_wide(config.controller);
+  if (cps < 1 || cps > 65535) {
+    std::ostringstream os;
+    os << origin << ":" << geometry_line << ": counts per step = controller.counts_per_rev ("
+       << config.controller.counts_per_rev << ") * controller.step_um (" << config.controller.step_um
+       << ") / controller.lead_um (" << config.controller.lead_um << ") = " << cps
+       << " is out of range: 1 .. 65535";
+    throw std::runtime_error(os.str());
   }
 }
 

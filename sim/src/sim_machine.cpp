@@ -15,6 +15,11 @@ struct SimMachine::Board {
   int32_t encoder_x() { return m.plant_.encoder_count(Axis::kX); }
   int32_t encoder_y() { return m.plant_.encoder_count(Axis::kY); }
   bool estop_asserted() { return m.estop_; }
+  // A full RX ring is the simulated UART's overrun; its wire has no bit timing to get wrong.
+  uint16_t uart_overruns() {
+    return static_cast<uint16_t>(std::min<uint32_t>(m.rx_overruns_ - m.rx_overruns_at_boot_, 0xFFFF));
+  }
+  uint16_t uart_frame_errors() { return 0; }
   void set_drive(int16_t x, int16_t y) {
     m.last_command_.drive_x = x;
     m.last_command_.drive_y = y;
@@ -44,6 +49,7 @@ void SimMachine::reset(ResetCause cause) {
   plant_.set_drive(Axis::kY, 0);
   last_command_ = core::kMotorsOff;
   rx_.clear();
+  rx_overruns_at_boot_ = rx_overruns_;
   uint8_t byte = 0;
   while (tx_.pop(&byte)) {
   }

@@ -5,3 +5,11 @@ target_compile_definitions(sealsim_integration_tests PRIVATE SEALSIM_PATH="$<TAR
 add_dependencies(sealsim_integration_tests sealsim)
 autoseal_warnings(sealsim_integration_tests)
 gtest_discover_tests(sealsim_integration_tests PROPERTIES TIMEOUT 300 LABELS integration)
+
+# sealsim's --config refusals and --help, through the binary.
+add_executable(sealsim_config_tests sealsim_config_test.cpp)
+target_link_libraries(sealsim_config_tests PRIVATE autoseal_sim GTest::gtest_main)
+target_compile_definitions(sealsim_config_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+add_dependencies(sealsim_config_tests sealsim)
+autoseal_warnings(sealsim_config_tests)
+gtest_discover_tests(sealsim_config_tests PROPERTIES TIMEOUT 120 LABELS integration)

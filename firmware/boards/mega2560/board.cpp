@@ -98,7 +98,8 @@ uint8_t g_state_x;  // ISR-owned
 uint8_t g_state_y;
 volatile uint8_t g_tick_pending;
 volatile uint16_t g_missed_ticks;
-volatile uint16_t g_serial_rx_dropped;  // ring full or UART overrun/framing error
+volatile uint16_t g_serial_rx_overruns;      // UART data overrun (DOR) or RX ring full
+volatile uint16_t g_serial_rx_frame_errors;  // UART frame error (FE): bad stop bit
 
 }  // namespace
 
@@ -129,8 +130,12 @@ extern "C" void autoseal_save_reset_cause() {
 ISR(USART0_RX_vect) {
   const uint8_t status = UCSR0A;
   const uint8_t byte = UDR0;
-  if ((status & (_BV(FE0) | _BV(DOR0))) != 0 || !g_serial_rx.push(byte)) {
-    g_serial_rx_dropped = static_cast<uint16_t>(g_serial_rx_dropped + 1);
+  // A byte with an error is dropped; each loss is counted once, under its cause (STATUS; the
+  // counts wrap at 65536).
+  if ((status & _BV(FE0)) != 0) {
+    g_serial_rx_frame_errors = static_cast<uint16_t>(g_serial_rx_frame_errors + 1);
+  } else if ((status & _BV(DOR0)) != 0 || !g_serial_rx.push(byte)) {
+    g_serial_rx_overruns = static_cast<uint16_t>(g_serial_rx_overruns + 1);
   }
 }
 
@@ -356,6 +361,18 @@ void Board::show_state(ControllerState state, uint32_t ticks) {
     case ControllerState::kFault: on = (ticks >> 5) & 1u; break;  // ~16 Hz
   }
   write<PIN_PORT(kStatusLed)>(mask(kStatusLed), on);
+}
+
+uint16_t Board::uart_overruns() {
+  uint16_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_serial_rx_overruns; }
+  return v;
+}
+
+uint16_t Board::uart_frame_errors() {
+  uint16_t v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = g_serial_rx_frame_errors; }
+  return v;
 }
 
 uint16_t Board::missed_ticks() const {

@@ -33,6 +33,8 @@ class Board {
   int32_t encoder_x();
   int32_t encoder_y();
   bool estop_asserted();
+  uint16_t uart_overruns();      // RX bytes lost since boot: UART overrun or a full RX ring
+  uint16_t uart_frame_errors();  // RX bytes with a frame error since boot
   void set_drive(int16_t x, int16_t y);
   void set_valve(bool open);
   void kick_tx();

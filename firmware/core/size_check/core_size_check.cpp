@@ -12,6 +12,8 @@ volatile uint8_t g_tick_flag;
 volatile int32_t g_encoder_x;
 volatile int32_t g_encoder_y;
 volatile uint8_t g_estop;
+volatile uint16_t g_uart_overruns;
+volatile uint16_t g_uart_frame_errors;
 volatile int16_t g_drive_x;
 volatile int16_t g_drive_y;
 volatile uint8_t g_valve;
@@ -29,6 +31,8 @@ struct StandInBoard {
   int32_t encoder_x() { return g_encoder_x; }
   int32_t encoder_y() { return g_encoder_y; }
   bool estop_asserted() { return g_estop != 0; }
+  uint16_t uart_overruns() { return g_uart_overruns; }
+  uint16_t uart_frame_errors() { return g_uart_frame_errors; }
   void set_drive(int16_t x, int16_t y) {
     g_drive_x = x;
     g_drive_y = y;

@@ -25,15 +25,15 @@ bool Controller::code_reached(uint32_t index, LatticePoint target, bool settle) 
   const int32_t settle_speed_q8 = config_.settle_speed_counts << (8 - 2 * last);
   for (int axis = 0; axis < 2; ++axis) {
     if (settle) {
-      if (abs32(error[axis]) > settle_tolerance) return false;
-      if (abs32(speed[axis]) > settle_speed_q8) return false;
+      if (magnitude_exceeds(error[axis], settle_tolerance)) return false;
+      if (magnitude_exceeds(speed[axis], settle_speed_q8)) return false;
     } else if (direction[axis] != 0) {
       // A moving axis has reached its target, or passed it.
       if (error[axis] * direction[axis] < -config_.tolerance_counts) return false;
     } else if (next_direction[axis] != 0) {
       // Still in this code, moving in the next: at the target or already on its way.
       if (error[axis] * next_direction[axis] < -config_.tolerance_counts) return false;
-    } else if (abs32(error[axis]) > config_.tolerance_counts) {
+    } else if (magnitude_exceeds(error[axis], config_.tolerance_counts)) {
       return false;
     }
   }
@@ -73,7 +73,7 @@ void Controller::complete_codes() {
   }
   if (reached_end != first) save_carry();
   if (done_position_.x != reached_target.x || done_position_.y != reached_target.y) {
-    enter_fault(FaultCode::kInternal);
+    enter_fault(FaultCode::kInternal, InternalFault::kCompletionMismatch);
   }
 }
 

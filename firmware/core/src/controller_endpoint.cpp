@@ -11,10 +11,9 @@ namespace core {
 
 namespace {
 
-// Worst-case wire size of one reply (STATUS is the largest controller message).
-constexpr size_t kStatusBodySize = 49;
+// Worst-case wire size of one reply (messages.h: STATUS is the largest controller message).
 constexpr size_t kMaxReplyWireSize =
-    cobs_max_encoded_size(kFrameHeaderSize + kStatusBodySize + kFrameCrcSize) + 2;
+    cobs_max_encoded_size(kFrameHeaderSize + kMaxControllerBodySize + kFrameCrcSize) + 2;
 // Handling one frame sends at most one reply; a pending STATUS may come on top of it.
 constexpr uint16_t kTxReserve = static_cast<uint16_t>(2 * kMaxReplyWireSize);
 static_assert(kTxReserve <= SerialTx::kCapacity, "TX ring too small for two replies");
@@ -224,9 +223,13 @@ void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size,
   uint8_t wire[kMaxWireFrameSize];
   const size_t n = valid ? encode_frame(type, tx_seq_, body, body_size, wire, sizeof wire) : 0;
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
-  if (n == 0 || n + 1 > tx_.free_space()) {
-    // An unencodable reply or a full ring is a firmware bug: every caller checked for room.
-    enter_fault(FaultCode::kInternal);
+  // An unencodable reply or a full ring is a firmware bug: every caller checked for room.
+  if (n == 0) {
+    enter_fault(FaultCode::kInternal, InternalFault::kReplyUnencodable);
+    return;
+  }
+  if (n + 1 > tx_.free_space()) {
+    enter_fault(FaultCode::kInternal, InternalFault::kTxRingFull);
     return;
   }
   ++tx_seq_;
@@ -283,6 +286,7 @@ StatusMsg Controller::status() const {
   s.session_id = session_id_;
   s.state = state_;
   s.fault = fault_;
+  s.internal_fault = internal_fault_;
   s.hold_reason = hold_reason_;
   s.done_index = queue_.done_index();
   s.next_index = queue_.next_index();

@@ -12,6 +12,8 @@ namespace core {
 ActuatorCommand Controller::control_tick(const SensorSample& in) {
   ++tick_;
   sample_ = in;
+  link_.uart_overruns = in.uart_overruns;
+  link_.uart_frame_errors = in.uart_frame_errors;
   if (in.estop) {
     enter_fault(FaultCode::kEmergencyStop);
   }
@@ -31,7 +33,7 @@ ActuatorCommand Controller::control_tick(const SensorSample& in) {
 
 bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
                          int32_t* last_counts) const {
-  if (abs16(drive) < config_.stall_pwm || counts != *last_counts) {
+  if (!magnitude_exceeds(drive, config_.stall_pwm - 1) || counts != *last_counts) {
     *ticks = 0;
     *last_counts = counts;
     return false;
@@ -50,20 +52,20 @@ ActuatorCommand Controller::run_motion() {
   uint32_t available_end = queue_.done_index() + ahead;
   if (available_end > queue_.next_index()) available_end = queue_.next_index();
   if (reference_.index() < queue_.done_index() || reference_.index() > queue_.next_index()) {
-    enter_fault(FaultCode::kInternal);
+    enter_fault(FaultCode::kInternal, InternalFault::kReferenceOutsideQueue);
     return kMotorsOff;
   }
   reference_.tick(queue_, available_end, state_ != ControllerState::kRunning, config_);
 
   const int32_t x = measured_x();
   const int32_t y = measured_y();
-  drive_x_ = servo_x_.update(reference_.position_x_q8(), reference_.velocity_x_q8(), x, config_);
-  drive_y_ = servo_y_.update(reference_.position_y_q8(), reference_.velocity_y_q8(), y, config_);
+  drive_x_ = servo_x_.update(reference_.error_x_q8(x), reference_.velocity_x_q8(), x, config_);
+  drive_y_ = servo_y_.update(reference_.error_y_q8(y), reference_.velocity_y_q8(), y, config_);
 
   const int32_t limit_q8 = config_.following_error_limit_counts * 256;
-  if (abs32(servo_x_.error_q8()) > limit_q8) {
+  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) {
     enter_fault(FaultCode::kFollowingErrorX);
-  } else if (abs32(servo_y_.error_q8()) > limit_q8) {
+  } else if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) {
     enter_fault(FaultCode::kFollowingErrorY);
   } else if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) {
     enter_fault(FaultCode::kStallX);
@@ -85,8 +87,8 @@ ActuatorCommand Controller::run_motion() {
     in_underrun_ = false;
   }
   if (state_ == ControllerState::kStopping && !reference_.moving() &&
-      abs32(servo_x_.velocity_q8()) <= config_.settle_speed_counts * 256 &&
-      abs32(servo_y_.velocity_q8()) <= config_.settle_speed_counts * 256) {
+      !magnitude_exceeds(servo_x_.velocity_q8(), config_.settle_speed_counts * 256) &&
+      !magnitude_exceeds(servo_y_.velocity_q8(), config_.settle_speed_counts * 256)) {
     enter_state(ControllerState::kHold);
   }
   const bool valve = state_ != ControllerState::kHold && reference_.moving();

@@ -33,6 +33,7 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   reset_cause_ = cause;
   state_ = ControllerState::kIdle;
   fault_ = FaultCode::kNone;
+  internal_fault_ = InternalFault::kNone;
   hold_reason_ = HoldReason::kNone;
   tick_ = 0;
   decoder_.reset();
@@ -92,6 +93,7 @@ bool Controller::execute_command(uint8_t type, NakReason* reason) {
       if (state_ != ControllerState::kFault) return true;
       if (sample_.estop) return false;
       fault_ = FaultCode::kNone;
+      internal_fault_ = InternalFault::kNone;
       end_job();
       return true;
     default:
@@ -136,11 +138,12 @@ void Controller::enter_state(ControllerState state) {
   }
 }
 
-void Controller::enter_fault(FaultCode fault) {
+void Controller::enter_fault(FaultCode fault, InternalFault internal) {
   drive_x_ = 0;
   drive_y_ = 0;
   if (state_ == ControllerState::kFault) return;  // the first cause stays latched
   fault_ = fault;
+  internal_fault_ = internal;
   hold_reason_ = HoldReason::kNone;
   enter_state(ControllerState::kFault);
 }

@@ -1,21 +1,13 @@
+// Motion control (motion.h): the path reference's speed profile along the queued codes and the
+// per-axis servo, in integer fixed point.
 #include "autoseal/core/motion.h"
+
+#include "autoseal/core/fixed_point.h"
 
 namespace autoseal {
 namespace core {
 
 namespace {
-
-// x / 2^bits, truncating toward zero like `/`, as shifts: the AVR has no divider, and avr-gcc
-// calls a ~600-cycle library routine for a signed 32-bit division even by a power of two.
-template <int bits>
-int32_t div_pow2(int32_t x) {
-  return x >= 0 ? (x >> bits) : -((-x) >> bits);
-}
-
-int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
-int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
-int32_t abs32(int32_t a) { return a < 0 ? -a : a; }
-int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 uint32_t square_saturated(int32_t v) {
   const uint32_t u = static_cast<uint32_t>(v < 0 ? 0 : v);
@@ -78,12 +70,25 @@ int32_t PathReference::segment_length_q8(DirectionCode code) const {
   return code == DirectionCode::kStop ? 0 : counts_per_step_ * 256;
 }
 
-int32_t PathReference::position_x_q8() const {
-  return segment_start_.x * counts_per_step_ * 256 + direction_x_ * progress_q8_;
+int32_t PathReference::position_x_counts() const {
+  return segment_start_.x * counts_per_step_ + direction_x_ * (progress_q8_ >> 8);
 }
 
-int32_t PathReference::position_y_q8() const {
-  return segment_start_.y * counts_per_step_ * 256 + direction_y_ * progress_q8_;
+int32_t PathReference::position_y_counts() const {
+  return segment_start_.y * counts_per_step_ + direction_y_ * (progress_q8_ >> 8);
+}
+
+// Not inlined: one copy for both axes (34 bytes of the AVR's flash).
+__attribute__((noinline)) int32_t PathReference::error_q8(int32_t start_steps, int8_t direction,
+                                                          int32_t measured_counts) const {
+  // The whole-count part in counts (where positions live), the fraction added in Q8 only after
+  // the difference is clamped: no Q8 position, so no overflow however far the job has gone. The
+  // difference is taken modulo 2^32, like the encoder counts themselves.
+  const int32_t start_counts = start_steps * counts_per_step_;
+  const int32_t behind = static_cast<int32_t>(static_cast<uint32_t>(start_counts) -
+                                              static_cast<uint32_t>(measured_counts));
+  const int32_t counts = clamp32(behind, -kErrorRangeCounts, kErrorRangeCounts);
+  return counts * 256 + direction * progress_q8_;
 }
 
 void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool stop,
@@ -159,22 +164,30 @@ void AxisServo::reset(int32_t measured_counts) {
   error_q8_ = 0;
 }
 
-int16_t AxisServo::update(int32_t reference_q8, int32_t reference_velocity_q8,
-                          int32_t measured_counts, const ControllerConfig& config) {
-  const int32_t raw_velocity_q8 = (measured_counts - last_counts_) * 256;
+int16_t AxisServo::update(int32_t error_q8, int32_t reference_velocity_q8, int32_t measured_counts,
+                          const ControllerConfig& config) {
+  // An encoder step above the clamp in one tick is a fault a few ticks later anyway (the
+  // following error); the clamp keeps the filter and the kd product in range until then.
+  // The difference modulo 2^32, as the encoder counts wrap (GCC converts to signed modulo 2^32).
+  const int32_t moved = static_cast<int32_t>(static_cast<uint32_t>(measured_counts) -
+                                             static_cast<uint32_t>(last_counts_));
+  const int32_t step = clamp32(moved, -kVelocityClampCounts, kVelocityClampCounts);
   last_counts_ = measured_counts;
-  velocity_q8_ = div_pow2<2>(3 * velocity_q8_ + raw_velocity_q8);
+  velocity_q8_ = div_pow2<2>(3 * velocity_q8_ + step * 256);
 
-  // Errors beyond +-512 counts are a fault a tick later anyway; the clamp keeps products in range.
-  const int32_t kErrorClamp = 512L * 256;
-  error_q8_ = reference_q8 - measured_counts * 256;
+  // Errors beyond +-512 counts are a fault a tick later anyway; the clamps keep the kp, ki, kd and
+  // ff products in range for every gain inside its ControllerConfig range (controller_config.h).
+  const int32_t kErrorClamp = kErrorClampCounts * 256;
+  const int32_t kVelocityClamp = kVelocityClampCounts * 256;
+  error_q8_ = error_q8;
   const int32_t error = clamp32(error_q8_, -kErrorClamp, kErrorClamp);
+  const int32_t reference_velocity = clamp32(reference_velocity_q8, -kVelocityClamp, kVelocityClamp);
   const bool holding = reference_velocity_q8 == 0 &&
-                       abs32(error) <= config.hold_deadband_counts * 256;
+                       !magnitude_exceeds(error, config.hold_deadband_counts * 256);
 
-  int32_t out_q8 = div_pow2<8>(config.ff_q8 * reference_velocity_q8);
+  int32_t out_q8 = div_pow2<8>(config.ff_q8 * reference_velocity);
   out_q8 += holding ? 0 : div_pow2<8>(config.kp_q8 * error);
-  out_q8 += div_pow2<8>(config.kd_q8 * (reference_velocity_q8 - velocity_q8_));
+  out_q8 += div_pow2<8>(config.kd_q8 * (reference_velocity - velocity_q8_));
   if (reference_velocity_q8 > 0) out_q8 += config.friction_ff_pwm * 256;
   if (reference_velocity_q8 < 0) out_q8 -= config.friction_ff_pwm * 256;
 

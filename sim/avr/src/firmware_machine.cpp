@@ -34,7 +34,8 @@ class FirmwareMachine final : public Machine {
     monitor_.feed(bytes.data(), bytes.size());
     return bytes;
   }
-  uint32_t rx_overruns() const override { return 0; }
+  // The image's own count (STATUS): its UART's overruns and full RX ring, since its last boot.
+  uint32_t rx_overruns() const override { return monitor_.view().link.uart_overruns; }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace autoseal::sim {
 
@@ -11,75 +12,86 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 
-template <typename T>
-bool set_int(T& field, double value) {
-  if (value != std::floor(value) || value <= 0) return false;
-  field = static_cast<T>(value);
-  return true;
+// One plant parameter: its config-file name, where it lives, and its range. The ranges refuse
+// what the model divides by (zero or negative) and what no real drive has.
+struct PlantParam {
+  const char* name;
+  double min;
+  double max;
+  bool integer;
+  double* (*field)(PlantParams&);
+  int* (*int_field)(PlantParams&);
+};
+
+#define AUTOSEAL_MOTOR(key, lo, hi) \
+  {"motor." #key, lo, hi, false, [](PlantParams& p) { return &p.motor.key; }, nullptr}
+#define AUTOSEAL_AXIS(axis, key, lo, hi) \
+  {#axis "." #key, lo, hi, false, [](PlantParams& p) { return &p.axis.key; }, nullptr}
+#define AUTOSEAL_AXIS_INT(axis, key, lo, hi) \
+  {#axis "." #key, lo, hi, true, nullptr, [](PlantParams& p) { return &p.axis.key; }}
+#define AUTOSEAL_AXES(axis)                                  \
+  AUTOSEAL_AXIS_INT(axis, counts_per_rev, 1, 1e6),           \
+  AUTOSEAL_AXIS(axis, lead_mm, 0.1, 100),                    \
+  AUTOSEAL_AXIS(axis, carriage_kg, 0, 1000),                 \
+  AUTOSEAL_AXIS(axis, screw_inertia_kgm2, 0, 1),             \
+  AUTOSEAL_AXIS(axis, start_mm, -1e6, 1e6)
+
+const PlantParam kPlantParams[] = {
+    {"substep_s", 1e-7, 1e-3, false, [](PlantParams& p) { return &p.substep_s; }, nullptr},
+    AUTOSEAL_MOTOR(supply_v, 0.1, 1000),
+    AUTOSEAL_MOTOR(driver_drop_v, 0, 100),
+    AUTOSEAL_MOTOR(no_load_rpm, 0.1, 1e5),
+    AUTOSEAL_MOTOR(no_load_current_a, 0, 100),
+    AUTOSEAL_MOTOR(stall_current_a, 1e-3, 1000),
+    AUTOSEAL_MOTOR(inductance_h, 1e-6, 10),
+    AUTOSEAL_MOTOR(gear_ratio, 1e-2, 1e4),
+    AUTOSEAL_MOTOR(rotor_inertia_kgm2, 1e-9, 1),
+    AUTOSEAL_MOTOR(viscous_share, 0, 1),
+    AUTOSEAL_MOTOR(static_friction_factor, 1, 10),
+    {"motor.pwm_max", 1, 65535, true, nullptr, [](PlantParams& p) { return &p.motor.pwm_max; }},
+    AUTOSEAL_AXES(x),
+    AUTOSEAL_AXES(y),
+};
+
+#undef AUTOSEAL_AXES
+#undef AUTOSEAL_AXIS_INT
+#undef AUTOSEAL_AXIS
+#undef AUTOSEAL_MOTOR
+
+const PlantParam* find_plant_param(std::string_view name) {
+  for (const PlantParam& param : kPlantParams) {
+    if (name == param.name) return &param;
+  }
+  return nullptr;
 }
 
 }  // namespace
 
-bool set_plant_param(PlantParams& p, std::string_view name, double value) {
-  struct Motor { const char* key; double MotorParams::*field; };
-  static const Motor motor_fields[] = {
-      {"supply_v", &MotorParams::supply_v},
-      {"driver_drop_v", &MotorParams::driver_drop_v},
-      {"no_load_rpm", &MotorParams::no_load_rpm},
-      {"no_load_current_a", &MotorParams::no_load_current_a},
-      {"stall_current_a", &MotorParams::stall_current_a},
-      {"inductance_h", &MotorParams::inductance_h},
-      {"gear_ratio", &MotorParams::gear_ratio},
-      {"rotor_inertia_kgm2", &MotorParams::rotor_inertia_kgm2},
-      {"viscous_share", &MotorParams::viscous_share},
-      {"static_friction_factor", &MotorParams::static_friction_factor},
-  };
-  struct AxisField { const char* key; double AxisParams::*field; };
-  static const AxisField axis_fields[] = {
-      {"lead_mm", &AxisParams::lead_mm},
-      {"carriage_kg", &AxisParams::carriage_kg},
-      {"screw_inertia_kgm2", &AxisParams::screw_inertia_kgm2},
-      {"start_mm", &AxisParams::start_mm},
-  };
-  if (name == "substep_s") {
-    if (!(value > 0 && value <= 1e-3)) return false;
-    p.substep_s = value;
-    return true;
+ParamResult set_plant_param(PlantParams& p, std::string_view name, double value) {
+  const PlantParam* param = find_plant_param(name);
+  if (param == nullptr) return ParamResult::kUnknown;
+  if (!(value >= param->min && value <= param->max) ||
+      (param->integer && value != std::floor(value))) {
+    return ParamResult::kOutOfRange;
   }
-  if (name == "motor.pwm_max") return set_int(p.motor.pwm_max, value);
-  if (name.starts_with("motor.")) {
-    const std::string_view key = name.substr(6);
-    for (const Motor& m : motor_fields) {
-      if (key == m.key) {
-        p.motor.*m.field = value;
-        return true;
-      }
-    }
-    return false;
+  if (param->integer) {
+    *param->int_field(p) = static_cast<int>(value);
+  } else {
+    *param->field(p) = value;
   }
-  for (AxisParams* axis : {&p.x, &p.y}) {
-    const std::string_view prefix = axis == &p.x ? "x." : "y.";
-    if (!name.starts_with(prefix)) continue;
-    const std::string_view key = name.substr(2);
-    if (key == "counts_per_rev") return set_int(axis->counts_per_rev, value);
-    for (const AxisField& a : axis_fields) {
-      if (key == a.key) {
-        axis->*a.field = value;
-        return true;
-      }
-    }
-    return false;
-  }
-  return false;
+  return ParamResult::kSet;
+}
+
+std::optional<ParamRange> plant_param_range(std::string_view name) {
+  const PlantParam* param = find_plant_param(name);
+  if (param == nullptr) return std::nullopt;
+  return ParamRange{param->min, param->max, param->integer};
 }
 
 std::vector<std::string> plant_param_names() {
-  return {"substep_s", "motor.supply_v", "motor.driver_drop_v", "motor.no_load_rpm",
-          "motor.no_load_current_a", "motor.stall_current_a", "motor.inductance_h",
-          "motor.gear_ratio", "motor.rotor_inertia_kgm2", "motor.viscous_share",
-          "motor.static_friction_factor", "motor.pwm_max", "x.counts_per_rev", "x.lead_mm",
-          "x.carriage_kg", "x.screw_inertia_kgm2", "x.start_mm", "y.counts_per_rev", "y.lead_mm",
-          "y.carriage_kg", "y.screw_inertia_kgm2", "y.start_mm"};
+  std::vector<std::string> names;
+  for (const PlantParam& param : kPlantParams) names.emplace_back(param.name);
+  return names;
 }
 
 MotorConstants motor_constants(const MotorParams& m) {
@@ -170,12 +182,6 @@ void Plant::step(AxisState& s, double dt) const {
 int32_t Plant::encoder_count(Axis axis) const {
   const AxisState& s = state(axis);
   return static_cast<int32_t>(std::floor(s.theta / kTwoPi * s.params.counts_per_rev));
-}
-
-uint8_t Plant::quadrature(Axis axis) const {
-  static constexpr uint8_t kGray[4] = {0b00, 0b01, 0b11, 0b10};
-  const int32_t count = encoder_count(axis);
-  return kGray[static_cast<uint32_t>(count) & 3u];
 }
 
 double Plant::position_mm(Axis axis) const {

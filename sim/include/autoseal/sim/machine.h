@@ -24,6 +24,7 @@ namespace autoseal::sim {
 struct ControllerView {
   ControllerState state = ControllerState::kIdle;
   FaultCode fault = FaultCode::kNone;
+  InternalFault internal_fault = InternalFault::kNone;
   uint32_t session_id = 0;
   uint32_t done_index = 0;
   uint32_t end_index = 0;

@@ -2,6 +2,7 @@
 // of set_plant_param (motor.*, x.*, y.*, substep_s); controller keys start with `controller.`.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,14 +17,31 @@ struct SimConfig {
   core::ControllerConfig controller;
 };
 
-// Sets one controller parameter by name (without the `controller.` prefix); false if unknown or
-// out of range.
-bool set_controller_param(core::ControllerConfig& config, std::string_view name, double value);
+// One controller parameter of AUTOSEAL_CONTROLLER_PARAMS (controller_config.h): valid values are
+// whole numbers min..max.
+struct ControllerParam {
+  const char* name;  // without the `controller.` prefix
+  double min;
+  double max;
+  double default_value;
+  const char* meaning;
+};
+// Every controller parameter, in the list's order.
+std::span<const ControllerParam> controller_params();
+
+// Sets one controller parameter by name (without the `controller.` prefix) if the value is a
+// whole number inside its range.
+ParamResult set_controller_param(core::ControllerConfig& config, std::string_view name, double value);
 std::vector<std::string> controller_param_names();
+// The controller keys with range, default and meaning: for sealsim --help.
+std::string controller_params_help();
+// The same as a Markdown table: docs/architecture.md holds it (a test compares them).
+std::string controller_params_markdown();
 
 // Reads `path` over `config`. Throws std::runtime_error with file:line for anything it cannot
-// use (unknown key, bad number), so a typo never goes unnoticed. `controller_keys`, if given,
-// receives `file:line: key` for every `controller.` key set (sealsim --firmware refuses them).
+// use (unknown key, bad number, a value out of its range: named with the value and the range), so
+// a typo never goes unnoticed. `controller_keys`, if given, receives `file:line: key` for every
+// `controller.` key set (sealsim --firmware refuses them).
 void load_sim_config(const std::string& path, SimConfig& config,
                      std::vector<std::string>* controller_keys = nullptr);
 // Same for text already in memory; `origin` names it in errors.

@@ -64,7 +64,8 @@ class SimMachine {
   core::ActuatorCommand last_command_ = core::kMotorsOff;
   bool estop_ = false;
   uint64_t elapsed_ms_ = 0;
-  uint32_t rx_overruns_ = 0;
+  uint32_t rx_overruns_ = 0;     // since construction
+  uint32_t rx_overruns_at_boot_ = 0;  // the count at the last reset: STATUS reports since boot
 };
 
 }  // namespace autoseal::sim

@@ -5,6 +5,8 @@
 //   bool take_tick();                  // true once per control period (a timer ISR sets a flag)
 //   int32_t encoder_x(); encoder_y();  // x4 quadrature counts, read consistently
 //   bool estop_asserted();
+//   uint16_t uart_overruns();          // RX bytes lost since boot (hardware overrun or full ring)
+//   uint16_t uart_frame_errors();      // RX bytes with a frame error since boot
 //   void set_drive(int16_t x, int16_t y);  // signed PWM, sign = direction, 0 = motor off
 //   void set_valve(bool open);
 //   void kick_tx();                    // there are bytes in the TX ring: start sending
@@ -27,6 +29,8 @@ struct SensorSample {
   int32_t encoder_x;
   int32_t encoder_y;
   bool estop;
+  uint16_t uart_overruns;  // the board's counts since boot, reported in STATUS
+  uint16_t uart_frame_errors;
 };
 
 struct ActuatorCommand {
@@ -43,7 +47,8 @@ bool run_control_tick(Board& board, Controller& controller) {
   if (!board.take_tick()) {
     return false;
   }
-  const SensorSample in = {board.encoder_x(), board.encoder_y(), board.estop_asserted()};
+  const SensorSample in = {board.encoder_x(), board.encoder_y(), board.estop_asserted(),
+                           board.uart_overruns(), board.uart_frame_errors()};
   const ActuatorCommand out = controller.control_tick(in);
   board.set_drive(out.drive_x, out.drive_y);
   board.set_valve(out.valve);

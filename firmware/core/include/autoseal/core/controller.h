@@ -82,6 +82,7 @@ class Controller {
 
   ControllerState state() const { return state_; }
   FaultCode fault() const { return fault_; }
+  InternalFault internal_fault() const { return internal_fault_; }
   HoldReason hold_reason() const { return hold_reason_; }
   uint32_t session_id() const { return session_id_; }
   uint32_t ticks() const { return tick_; }
@@ -94,8 +95,8 @@ class Controller {
   StatusMsg status() const;
 
   // Motion observers, relative to the job origin (for stats and tests).
-  int32_t reference_x_q8() const { return reference_.position_x_q8(); }
-  int32_t reference_y_q8() const { return reference_.position_y_q8(); }
+  int32_t reference_x_counts() const { return reference_.position_x_counts(); }
+  int32_t reference_y_counts() const { return reference_.position_y_counts(); }
   int32_t measured_x() const { return sample_.encoder_x - origin_x_; }
   int32_t measured_y() const { return sample_.encoder_y - origin_y_; }
   int32_t following_error_x_q8() const { return servo_x_.error_q8(); }
@@ -113,7 +114,8 @@ class Controller {
   void start_job(const StartMsg& start);
   void end_job();
   void enter_state(ControllerState state);
-  void enter_fault(FaultCode fault);
+  // `internal` says which invariant broke when `fault` is kInternal; kNone with every other fault.
+  void enter_fault(FaultCode fault, InternalFault internal = InternalFault::kNone);
   ActuatorCommand run_motion();
   void complete_codes();
   bool code_reached(uint32_t index, LatticePoint target, bool settle) const;
@@ -146,11 +148,12 @@ class Controller {
 
   ControllerState state_ = ControllerState::kIdle;
   FaultCode fault_ = FaultCode::kNone;
+  InternalFault internal_fault_ = InternalFault::kNone;
   HoldReason hold_reason_ = HoldReason::kNone;
   ResetCause reset_cause_ = ResetCause::kUnknown;
   uint32_t session_id_ = 1;
   uint32_t tick_ = 0;
-  SensorSample sample_ = {0, 0, false};
+  SensorSample sample_ = {0, 0, false, 0, 0};
 
   // Job.
   uint32_t end_index_ = 0;

@@ -14,8 +14,18 @@ inline int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
 inline int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 // |v|, saturated: abs32(INT32_MIN) is INT32_MAX (its true magnitude, 2^31, has no int32_t).
-inline int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
-inline int16_t abs16(int16_t v) { return static_cast<int16_t>(v < 0 ? -v : v); }
+inline int32_t abs32(int32_t v) { return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v); }
+
+// |v| as unsigned, exact for every v (INT32_MIN gives 2^31): as cheap as a negation.
+inline uint32_t magnitude32(int32_t v) {
+  const uint32_t u = static_cast<uint32_t>(v);
+  return v < 0 ? 0u - u : u;
+}
+
+// |v| > limit, for every v and every limit >= 0: the core's limit checks.
+inline bool magnitude_exceeds(int32_t v, int32_t limit) {
+  return magnitude32(v) > static_cast<uint32_t>(limit);
+}
 
 // x / 2^bits, truncating toward zero like `/`, for every int32_t, as shifts: the AVR has no
 // divider, and avr-gcc calls a ~600-cycle library routine for a signed 32-bit division even by a
@@ -23,7 +33,9 @@ inline int16_t abs16(int16_t v) { return static_cast<int16_t>(v < 0 ? -v : v); }
 // arithmetic right shift (GCC shifts signed values arithmetically; C++20 requires it).
 template <int bits>
 inline int32_t div_pow2(int32_t x) {
-  return x >= 0 ? (x >> bits) : -((-x) >> bits);
+  static_assert(bits > 0 && bits < 31, "a shift of 1..30 bits");
+  const int32_t bias = (x >> 31) & ((int32_t{1} << bits) - 1);
+  return (x + bias) >> bits;
 }
 
 // Adds one to an event counter that sticks at its maximum instead of wrapping.

@@ -1,6 +1,8 @@
 // Motion control: the path reference (where the tool should be, tick by tick, along the queued
 // codes) and the per-axis position/velocity servo that turns reference and encoder into PWM.
 // All integer fixed point (Q8 = 1/256 count), main loop only (called from Controller::control_tick).
+// Positions are whole counts in int32_t (the encoders' own range: +-2^31 counts, 4.4 million steps
+// at 480 counts per step); Q8 holds only the fraction along a segment, speeds and differences.
 #ifndef AUTOSEAL_CORE_MOTION_H
 #define AUTOSEAL_CORE_MOTION_H
 
@@ -32,6 +34,8 @@ int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const Control
 class PathReference {
  public:
   static constexpr uint8_t kLookahead = 4;  // codes in view; braking from cruise needs about 1
+  // The error's range: 2^22 counts, so its Q8 plus a segment's fraction stays below 2^31.
+  static constexpr int32_t kErrorRangeCounts = int32_t{1} << 22;
 
   void reset(uint32_t first_index, uint16_t counts_per_step);
 
@@ -43,14 +47,24 @@ class PathReference {
   uint32_t index() const { return index_; }
   bool moving() const { return speed_q8_ != 0; }
   int32_t speed_q8() const { return speed_q8_; }
-  // Reference position (Q8 counts from the job origin) and velocity (Q8 counts per tick).
-  int32_t position_x_q8() const;
-  int32_t position_y_q8() const;
+  // Reference position in whole counts from the job origin (the fraction dropped).
+  int32_t position_x_counts() const;
+  int32_t position_y_counts() const;
+  // Reference minus `measured_counts` (counts from the job origin) in Q8, clamped to
+  // +-kErrorRangeCounts whole counts: the servo's error, defined at any distance from the origin.
+  int32_t error_x_q8(int32_t measured_counts) const {
+    return error_q8(segment_start_.x, direction_x_, measured_counts);
+  }
+  int32_t error_y_q8(int32_t measured_counts) const {
+    return error_q8(segment_start_.y, direction_y_, measured_counts);
+  }
+  // Reference velocity in Q8 counts per tick.
   int32_t velocity_x_q8() const { return direction_x_ * speed_q8_; }
   int32_t velocity_y_q8() const { return direction_y_ * speed_q8_; }
 
  private:
   int32_t segment_length_q8(DirectionCode code) const;
+  int32_t error_q8(int32_t start_steps, int8_t direction, int32_t measured_counts) const;
 
   uint32_t index_ = 0;
   LatticePoint segment_start_ = {0, 0};
@@ -65,9 +79,16 @@ class PathReference {
 // conditionally frozen integral (anti-windup).
 class AxisServo {
  public:
+  // The products' operand clamps: the error to +-512 counts and the velocities to +-64 counts per
+  // tick (6 times the default motor's no-load speed), so that gain * operand stays below 2^31
+  // for every gain inside its range in controller_config.h (static_asserts there).
+  static constexpr int32_t kErrorClampCounts = 512;
+  static constexpr int32_t kVelocityClampCounts = 64;
+
   void reset(int32_t measured_counts);
-  // Returns the drive, -kPwmMax..kPwmMax.
-  int16_t update(int32_t reference_q8, int32_t reference_velocity_q8, int32_t measured_counts,
+  // `error_q8` is reference minus measured (PathReference::error_x_q8). Returns the drive,
+  // -kPwmMax..kPwmMax.
+  int16_t update(int32_t error_q8, int32_t reference_velocity_q8, int32_t measured_counts,
                  const ControllerConfig& config);
 
   int32_t error_q8() const { return error_q8_; }       // reference - measured, last update
@@ -79,6 +100,21 @@ class AxisServo {
   int32_t integral_q8_ = 0;  // in pwm Q8
   int32_t error_q8_ = 0;
 };
+
+// The servo's products stay below 2^31 for every gain in its range (AxisServo::update).
+constexpr int64_t kQ8ProductLimit = 2147483647;
+static_assert(int64_t{ControllerParamRange::kp_q8_max} * AxisServo::kErrorClampCounts * 256 <=
+                  kQ8ProductLimit, "kp times the clamped error");
+static_assert(int64_t{ControllerParamRange::ki_q8_max} * AxisServo::kErrorClampCounts * 256 <=
+                  kQ8ProductLimit, "ki times the clamped error");
+static_assert(int64_t{ControllerParamRange::kd_q8_max} * 2 * AxisServo::kVelocityClampCounts * 256 <=
+                  kQ8ProductLimit, "kd times the clamped velocity difference");
+static_assert(int64_t{ControllerParamRange::ff_q8_max} * AxisServo::kVelocityClampCounts * 256 <=
+                  kQ8ProductLimit, "ff times the clamped reference velocity");
+static_assert(ControllerParamRange::cruise_speed_q8_max <= AxisServo::kVelocityClampCounts * 256,
+              "the reference's speed inside the servo's velocity clamp");
+static_assert(ControllerParamRange::hold_deadband_counts_max <= AxisServo::kErrorClampCounts,
+              "the deadband inside the error clamp");
 
 }  // namespace core
 }  // namespace autoseal

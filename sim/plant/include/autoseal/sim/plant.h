@@ -2,10 +2,12 @@
 // axis a brushed 12 V DC gearmotor behind an H-bridge (armature resistance and inductance, back
 // EMF, Coulomb + viscous + static friction), an x4 quadrature encoder on the output shaft, a
 // ball screw and the carriage's inertia. Independent of the firmware core: it sees PWM and
-// direction in, encoder counts (or A/B levels) out.
+// direction in, encoder counts out (the simavr rig turns counts into A/B edges itself, with the
+// sequence of firmware/boards/mega2560/pins.h).
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,9 +47,18 @@ struct PlantParams {
   double substep_s = 5.0e-5;        // integration step
 };
 
-// Sets one parameter by its config-file name (e.g. "motor.no_load_rpm", "x.carriage_kg").
-// Returns false for an unknown name.
-bool set_plant_param(PlantParams& params, std::string_view name, double value);
+enum class ParamResult : uint8_t { kSet, kUnknown, kOutOfRange };
+// A parameter's valid values: min..max inclusive, whole numbers only when `integer`.
+struct ParamRange {
+  double min;
+  double max;
+  bool integer;
+};
+
+// Sets one parameter by its config-file name (e.g. "motor.no_load_rpm", "x.carriage_kg"), if
+// the value is inside the parameter's range (plant_param_range).
+ParamResult set_plant_param(PlantParams& params, std::string_view name, double value);
+std::optional<ParamRange> plant_param_range(std::string_view name);
 std::vector<std::string> plant_param_names();
 
 // Derived motor constants.
@@ -74,8 +85,6 @@ class Plant {
   void advance(double seconds);
 
   int32_t encoder_count(Axis axis) const;
-  // x4 quadrature levels: bit 0 = A, bit 1 = B.
-  uint8_t quadrature(Axis axis) const;
   double position_mm(Axis axis) const;
   double velocity_mm_s(Axis axis) const;
   double current_a(Axis axis) const;
