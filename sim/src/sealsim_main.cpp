@@ -368,7 +368,9 @@ int run(const Options& opt) {
       if (v.state == ControllerState::kFault) {
         ++stats.faults;
         fault_name_pending = v.fault == FaultCode::kNone;
-        if (!fault_name_pending) stats.fault_names.push_back(fault_description(v.fault, v.internal_fault));
+        if (!fault_name_pending) {
+          stats.fault_names.push_back(fault_description(v.fault, v.internal_fault));
+        }
         if (opt.exit_after_job) {
           exit_code = 1;
           finish();
@@ -529,12 +531,13 @@ int main(int argc, char** argv) {
                  "Press the e-stop at S seconds of simulated time; it stays pressed")
       ->check(CLI::NonNegativeNumber);
   app.footer(
-      std::string("Stats: following error is the controller's reference minus its encoders (host core only;\n"
-      "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
-      "against the planned lattice path, the same figure for both. With --firmware the link\n"
-      "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
-      "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
-      "heartbeats survives a lost one while --speed stays at or below 2.5.\n\n") +
+      std::string(
+          "Stats: following error is the controller's reference minus its encoders (host core only;\n"
+          "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
+          "against the planned lattice path, the same figure for both. With --firmware the link\n"
+          "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
+          "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
+          "heartbeats survives a lost one while --speed stays at or below 2.5.\n\n") +
       sim::controller_params_help());
   CLI11_PARSE(app, argc, argv);
   if (!opt.firmware.empty() && opt.speed > 2.5) {
