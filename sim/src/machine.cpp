@@ -23,6 +23,7 @@ void WireMonitor::feed(const uint8_t* data, size_t size) {
       view_.state = status.state;
       view_.fault = status.fault;
       view_.hold_reason = status.hold_reason;
+      view_.internal_fault = status.internal_fault;
       view_.done_index = status.done_index;
       view_.end_index = status.end_index;
       view_.underruns = status.underruns;
@@ -50,7 +51,6 @@ class HostMachine final : public Machine {
   bool hang_main_loop() override { return false; }
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override { return m_.host_read(); }
-  uint32_t rx_overruns() const override { return m_.rx_overruns(); }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));
@@ -61,6 +61,7 @@ class HostMachine final : public Machine {
     v.state = c.state();
     v.fault = c.fault();
     v.hold_reason = c.hold_reason();
+    v.internal_fault = c.internal_fault();
     v.session_id = c.session_id();
     v.done_index = c.queue().done_index();
     v.end_index = c.end_index();

@@ -177,7 +177,7 @@ int run(const Options& opt) {
       }
       if (!sim::in_job(v.state)) contour.stop();
       if (v.state == ControllerState::kFault) {
-        stats.fault_entered(v.fault);
+        stats.fault_entered(v.fault, v.internal_fault);
         if (opt.exit_after_job) {
           exit_code = 1;
           finish();
@@ -267,12 +267,14 @@ int main(int argc, char** argv) {
                  "Press the e-stop at S seconds of simulated time; it stays pressed")
       ->check(CLI::NonNegativeNumber);
   app.footer(
-      "Stats: following error is the controller's reference minus its encoders (host core only;\n"
-      "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
-      "against the planned lattice path, the same figure for both. With --firmware the link\n"
-      "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
-      "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
-      "heartbeats survives a lost one while --speed stays at or below 2.5.");
+      std::string(
+          "Stats: following error is the controller's reference minus its encoders (host core only;\n"
+          "n/a with --firmware, it lives inside the image); contour error is the carriage (plant)\n"
+          "against the planned lattice path, the same figure for both. With --firmware the link\n"
+          "counters are those of the last STATUS the image sent, and its link watchdog (500 ms) runs\n"
+          "in simulated time, not scaled by --speed: 500/K ms of wall time. A sender with 100 ms\n"
+          "heartbeats survives a lost one while --speed stays at or below 2.5.\n\n") +
+      sim::controller_params_help());
   CLI11_PARSE(app, argc, argv);
   if (!opt.firmware.empty() && opt.speed > 2.5) {
     std::fprintf(stderr,

@@ -34,7 +34,6 @@ class FirmwareMachine final : public Machine {
     monitor_.feed(bytes.data(), bytes.size());
     return bytes;
   }
-  uint32_t rx_overruns() const override { return 0; }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));

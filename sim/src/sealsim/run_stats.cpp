@@ -34,7 +34,7 @@ void RunStats::observe(const ControllerView& v) {
   session_ = v.session_id;
   if (in_job(v.state)) underruns_ = v.underruns;
   if (fault_name_pending_ && v.fault != FaultCode::kNone) {
-    fault_names_.push_back(fault_code_name(v.fault));
+    fault_names_.push_back(fault_description(v.fault, v.internal_fault));
     fault_name_pending_ = false;
   }
   if (v.hold_reason != hold_reason_) {
@@ -58,10 +58,10 @@ void RunStats::job_completed(uint64_t elapsed_ms) {
   total_cycle_s_ += last_cycle_s_;
 }
 
-void RunStats::fault_entered(FaultCode fault) {
+void RunStats::fault_entered(FaultCode fault, InternalFault internal) {
   ++faults_;
   fault_name_pending_ = fault == FaultCode::kNone;
-  if (!fault_name_pending_) fault_names_.push_back(fault_code_name(fault));
+  if (!fault_name_pending_) fault_names_.push_back(fault_description(fault, internal));
 }
 
 void RunStats::finish() {
@@ -100,9 +100,10 @@ std::string RunStats::text(const RunFigures& run) const {
     out += "  e-stop pressed:      never\n";
   }
   appendf(out, "  link (%s): frames ok %u, crc errors %u, framing errors %u, "
-          "duplicates %u, naks %u, rx overruns %u\n",
+          "duplicates %u, naks %u, uart overruns %u, uart frame errors %u\n",
           run.firmware ? "last STATUS" : "this session", link.frames_ok, link.crc_errors,
-          link.framing_errors, link.duplicates, link.naks_sent, machine.rx_overruns());
+          link.framing_errors, link.duplicates, link.naks_sent, link.uart_overruns,
+          link.uart_frame_errors);
   const FaultCounts& ri = run.link.injected_to_controller();
   const FaultCounts& ti = run.link.injected_to_host();
   appendf(out, "  injected to controller: corrupted %llu, dropped %llu, duplicated %llu, bursts %llu\n",

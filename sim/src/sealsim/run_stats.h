@@ -44,7 +44,7 @@ class RunStats {
   void sample_following_error(const ControllerView& v, double counts_per_mm);
   void job_started(uint64_t elapsed_ms) { job_start_ms_ = elapsed_ms; }
   void job_completed(uint64_t elapsed_ms);
-  void fault_entered(FaultCode fault);
+  void fault_entered(FaultCode fault, InternalFault internal);
   // After the last view: a fault whose name never came is "unknown".
   void finish();
 

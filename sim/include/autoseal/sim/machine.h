@@ -27,6 +27,7 @@ struct ControllerView {
   // Why a job stops and holds (STOPPING/HOLD): the host's PAUSE or the link watchdog. The image
   // says it in STATUS only, which it sends at every change of state.
   HoldReason hold_reason = HoldReason::kNone;
+  InternalFault internal_fault = InternalFault::kNone;
   uint32_t session_id = 0;
   uint32_t done_index = 0;
   uint32_t end_index = 0;
@@ -69,7 +70,6 @@ class Machine {
 
   virtual void host_write(const uint8_t* data, size_t size) = 0;
   virtual std::vector<uint8_t> host_read() = 0;
-  virtual uint32_t rx_overruns() const = 0;
 
   virtual void set_estop(bool asserted) = 0;
   virtual void set_code_done(std::function<void(const core::CodeDone&)> fn) = 0;
