@@ -150,6 +150,9 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
        << " is out of range: 1 .. 65535";
     throw std::runtime_error(os.str());
   }
+  if (const std::string error = plant_params_error(config.plant); !error.empty()) {
+    throw std::runtime_error(std::string(origin) + ": " + error);
+  }
 }
 
 void load_sim_config(const std::string& path, SimConfig& config,
