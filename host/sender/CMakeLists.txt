@@ -1,11 +1,18 @@
-# host/sender/: the streaming session of sealsend (handshake, window and credit, go-back-N,
-# adaptive timeout, heartbeats, stop-and-wait commands, reset and link-loss detection) as a pure
-# state machine: bytes, time and user requests in, frames and reports out. No I/O here.
+# host/sender/: the streaming session of sealsend as a pure state machine: bytes, time and user
+# requests in, frames and reports out. No I/O here. Its parts: link (seq numbers, writing),
+# handshake, code_stream (window and credit, go-back-N, adaptive timeout), command_channel
+# (stop-and-wait commands), verdict (how the job ended); session wires them.
 add_library(autoseal_sender STATIC
+  src/code_stream.cpp
+  src/command_channel.cpp
   src/exit_code.cpp
+  src/handshake.cpp
+  src/link.cpp
   src/rtt_estimator.cpp
   src/session.cpp
+  src/session_answers.cpp
   src/text_format.cpp
+  src/verdict.cpp
 )
 target_include_directories(autoseal_sender PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(autoseal_sender PUBLIC autoseal_common)
