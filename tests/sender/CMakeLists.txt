@@ -1,8 +1,13 @@
-# tests/sender/: the sender's session against the real firmware core in simulated time (unit),
-# and sealsend itself against sealsim over a real pseudo-tty (integration).
+# tests/sender/: each part of the sender alone with scripted answers and made-up time, the whole
+# session against the real firmware core in simulated time (unit), and sealsend itself against
+# sealsim over a real pseudo-tty (integration).
 add_executable(sender_unit_tests
+  code_stream_test.cpp
+  command_channel_test.cpp
+  handshake_test.cpp
   rtt_estimator_test.cpp
   session_sim_test.cpp
+  verdict_test.cpp
 )
 target_link_libraries(sender_unit_tests PRIVATE autoseal_sender autoseal_sim GTest::gtest_main)
 autoseal_warnings(sender_unit_tests)
