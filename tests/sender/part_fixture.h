@@ -106,23 +106,12 @@ struct Wired {
 
 inline AckMsg ack_of(uint8_t seq, ControllerState state, uint32_t next, uint32_t done,
                      uint16_t credit) {
-  AckMsg a{};
-  a.session_id = kSession;
-  a.acked_seq = seq;
-  a.state = state;
-  a.next_index = next;
-  a.done_index = done;
-  a.credit = credit;
-  return a;
+  return AckMsg{.session_id = kSession, .acked_seq = seq, .state = state, .next_index = next,
+                .done_index = done, .credit = credit};
 }
 
 inline NakMsg nak_of(uint8_t seq, NakReason reason, uint32_t next) {
-  NakMsg n{};
-  n.session_id = kSession;
-  n.rejected_seq = seq;
-  n.reason = reason;
-  n.next_index = next;
-  return n;
+  return NakMsg{.session_id = kSession, .rejected_seq = seq, .reason = reason, .next_index = next};
 }
 
 inline HelloMsg hello_of(uint16_t step_um = 1250, uint16_t queue = 512, uint8_t max_codes = 60) {

@@ -53,37 +53,21 @@ void StreamSession::handle_invalid(const char* problem) {
 }
 
 void StreamSession::handle_frame(uint8_t type, const uint8_t* body, size_t size, TimePoint now) {
-  auto accept = [&] {
+  // Decodes the body as `Message`; a valid one counts as heard from the controller and goes on.
+  auto route = [&]<typename Message>(Message message, const char* problem,
+                                     void (StreamSession::*handler)(const Message&, TimePoint)) {
+    if (decode_message(type, body, size, &message) != DecodeResult::kOk) return handle_invalid(problem);
     last_rx_ = now;
     ++stats_.rx_frames;
     ++stats_.rx_by_type[type & 0x0F];
     quality(true);
+    (this->*handler)(message, now);
   };
   switch (static_cast<MessageType>(type)) {
-    case MessageType::kHello: {
-      HelloMsg m{};
-      if (decode_message(type, body, size, &m) != DecodeResult::kOk) return handle_invalid("bad HELLO body");
-      accept();
-      return on_hello_msg(m, now);
-    }
-    case MessageType::kAck: {
-      AckMsg m{};
-      if (decode_message(type, body, size, &m) != DecodeResult::kOk) return handle_invalid("bad ACK body");
-      accept();
-      return on_ack_msg(m, now);
-    }
-    case MessageType::kNak: {
-      NakMsg m{};
-      if (decode_message(type, body, size, &m) != DecodeResult::kOk) return handle_invalid("bad NAK body");
-      accept();
-      return on_nak_msg(m, now);
-    }
-    case MessageType::kStatus: {
-      StatusMsg m{};
-      if (decode_message(type, body, size, &m) != DecodeResult::kOk) return handle_invalid("bad STATUS body");
-      accept();
-      return on_status_msg(m, now);
-    }
+    case MessageType::kHello: return route(HelloMsg{}, "bad HELLO body", &StreamSession::on_hello_msg);
+    case MessageType::kAck: return route(AckMsg{}, "bad ACK body", &StreamSession::on_ack_msg);
+    case MessageType::kNak: return route(NakMsg{}, "bad NAK body", &StreamSession::on_nak_msg);
+    case MessageType::kStatus: return route(StatusMsg{}, "bad STATUS body", &StreamSession::on_status_msg);
     default:
       return handle_invalid(is_host_message(type) ? "a host message type from the controller"
                                                   : "unknown message type");
