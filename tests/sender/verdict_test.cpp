@@ -130,8 +130,25 @@ TEST(Verdict, BeforeTheJobNothingIsToResume) {
   const Ending e = v.stopped_before_job(ExitCode::kAborted, "aborted by the user", ControllerState::kIdle);
   EXPECT_EQ(e.message, "aborted by the user (before any job started)");
   EXPECT_TRUE(v.outcome().motors_off_confirmed);
-  EXPECT_EQ(v.fault_before_job(FaultCode::kStallY).code, ExitCode::kControllerFault);
+  EXPECT_EQ(v.fault_before_job(FaultCode::kStallY, InternalFault::kNone).code, ExitCode::kControllerFault);
   EXPECT_EQ(v.outcome().fault, FaultCode::kStallY);
+}
+
+TEST(Verdict, AnInternalFaultSaysWhyInWords) {
+  Verdict v;
+  StatusMsg last;
+  last.state = ControllerState::kFault;
+  last.fault = FaultCode::kInternal;
+  last.internal_fault = InternalFault::kTxRingFull;
+  const Ending e = v.job_over(tally(120, 150), ControllerState::kFault, last);
+  EXPECT_EQ(e.code, ExitCode::kControllerFault);
+  EXPECT_TRUE(says(e, "controller FAULT: internal: no room in the TX ring for a reply")) << e.message;
+  EXPECT_EQ(v.outcome().internal_fault, InternalFault::kTxRingFull);
+
+  Verdict before;
+  const Ending b = before.fault_before_job(FaultCode::kInternal, InternalFault::kCompletionMismatch);
+  EXPECT_TRUE(says(b, "FAULT (internal: completed codes do not reach their target)")) << b.message;
+  EXPECT_EQ(before.outcome().internal_fault, InternalFault::kCompletionMismatch);
 }
 
 }  // namespace

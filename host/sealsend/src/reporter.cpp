@@ -159,6 +159,8 @@ void Reporter::on_status(const StatusMsg& s) {
   event({{"event", "status"},
          {"state", controller_state_name(s.state)},
          {"fault", fault_code_name(s.fault)},
+         {"fault_text", fault_description(s.fault, s.internal_fault)},
+         {"internal_fault", internal_fault_name(s.internal_fault)},
          {"hold_reason", hold_reason_name(s.hold_reason)},
          {"done_index", s.done_index},
          {"next_index", s.next_index},
@@ -169,7 +171,9 @@ void Reporter::on_status(const StatusMsg& s) {
          {"crc_errors", s.link.crc_errors},
          {"framing_errors", s.link.framing_errors},
          {"duplicates", s.link.duplicates},
-         {"naks_sent", s.link.naks_sent}});
+         {"naks_sent", s.link.naks_sent},
+         {"uart_overruns", s.link.uart_overruns},
+         {"uart_frame_errors", s.link.uart_frame_errors}});
 }
 
 void Reporter::on_progress(const sender::Progress& p) {
@@ -323,14 +327,19 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
                     {"max", ms_of(rtt.max_sample())}, {"srtt", ms_of(rtt.srtt())},
                     {"rto", ms_of(rtt.rto())}, {"samples", rtt.samples()}}},
     };
-    if (o.fault) j["fault"] = fault_code_name(*o.fault);
+    if (o.fault) {
+      j["fault"] = fault_code_name(*o.fault);
+      j["fault_text"] = fault_description(*o.fault, o.internal_fault);
+    }
     if (!resume_command.empty()) j["resume_command"] = resume_command;
     if (status) {
       j["controller"] = {{"underruns", status->underruns},
                          {"crc_errors", status->link.crc_errors},
                          {"framing_errors", status->link.framing_errors},
                          {"duplicates", status->link.duplicates},
-                         {"naks_sent", status->link.naks_sent}};
+                         {"naks_sent", status->link.naks_sent},
+                         {"uart_overruns", status->link.uart_overruns},
+                         {"uart_frame_errors", status->link.uart_frame_errors}};
     }
     keep_event(j);
     if (o.code != sender::ExitCode::kDone) {
@@ -368,9 +377,11 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
                   ms_of(rtt.srtt()), ms_of(rtt.rto()));
   }
   if (status) {
-    out += format("  controller:   underruns %u, crc errors %u, framing errors %u, duplicates %u, NAKs sent %u\n",
+    out += format("  controller:   underruns %u, crc errors %u, framing errors %u, duplicates %u, "
+                  "NAKs sent %u, UART overruns %u, UART frame errors %u\n",
                   status->underruns, status->link.crc_errors, status->link.framing_errors,
-                  status->link.duplicates, status->link.naks_sent);
+                  status->link.duplicates, status->link.naks_sent, status->link.uart_overruns,
+                  status->link.uart_frame_errors);
   }
   if (dropped != 0) out += "  output:       " + dropped_lines_text(dropped) + "\n";
   if (o.code == sender::ExitCode::kDone) out += "sealsend: " + o.message + "\n";

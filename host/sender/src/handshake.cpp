@@ -142,14 +142,14 @@ HandshakeStep Handshake::on_status(const StatusMsg& status, TimePoint now) {
       clear_fault_ = false;
       notice(Severity::kWarning, "clear_fault",
              format("the controller is in FAULT (%s); sending CLEAR_FAULT as asked",
-                    fault_code_name(status.fault)));
+                    fault_description(status.fault, status.internal_fault)));
       phase_ = Phase::kClearing;
       commands_.issue(ClearFaultMsg{}, now, options_.timing.prejob_command_timeout);
       return {};
     }
     HandshakeStep step;
     step.kind = Kind::kEnded;
-    step.ending = verdict_.fault_before_job(status.fault);
+    step.ending = verdict_.fault_before_job(status.fault, status.internal_fault);
     return step;
   }
   if (status.state == ControllerState::kIdle) {

@@ -135,7 +135,7 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
     case Phase::kStreaming:
       if (status.end_index == end) stream_.note_indices(status.next_index, status.done_index, now);
       if (status.state == ControllerState::kFault) {
-        finish(verdict_.fault(status.fault, "", stream_.tally()));
+        finish(verdict_.fault(status.fault, status.internal_fault, "", stream_.tally()));
         return;
       }
       if (stream_.done_index() >= end || status.state == ControllerState::kIdle) {

@@ -31,9 +31,9 @@ Ending Verdict::job_over(const JobTally& tally, std::optional<ControllerState> s
                                     tally.end_index - 1, tally.end_index - tally.first_index)};
   }
   if (state == ControllerState::kFault) {
-    return fault(last_status && last_status->state == ControllerState::kFault ? last_status->fault
-                                                                              : FaultCode::kNone,
-                 "", tally);
+    const bool said = last_status && last_status->state == ControllerState::kFault;
+    return fault(said ? last_status->fault : FaultCode::kNone,
+                 said ? last_status->internal_fault : InternalFault::kNone, "", tally);
   }
   outcome_.motors_off_confirmed = state && motors_off(*state);
   return {ExitCode::kControllerFault,
@@ -42,13 +42,15 @@ Ending Verdict::job_over(const JobTally& tally, std::optional<ControllerState> s
                  state_name(state), tally.done_index, tally.end_index, resume_hint(tally).c_str())};
 }
 
-Ending Verdict::fault(FaultCode fault_code, const std::string& context, const JobTally& tally) {
+Ending Verdict::fault(FaultCode fault_code, InternalFault internal, const std::string& context,
+                      const JobTally& tally) {
   outcome_.fault = fault_code;
+  outcome_.internal_fault = internal;
   outcome_.motors_off_confirmed = true;
   return {ExitCode::kControllerFault,
           format("controller FAULT: %s%s; its motors are off and the fault is latched. Codes "
                  "below %u executed. Remove the cause, then continue with --clear-fault. %s",
-                 fault_code_name(fault_code), context.c_str(), tally.done_index,
+                 fault_description(fault_code, internal), context.c_str(), tally.done_index,
                  resume_hint(tally).c_str())};
 }
 
@@ -81,13 +83,14 @@ Ending Verdict::port_failed(const std::string& reason, const JobTally& tally, bo
                  reason.c_str(), tally.done_index, resume_hint(tally).c_str())};
 }
 
-Ending Verdict::fault_before_job(FaultCode fault_code) {
+Ending Verdict::fault_before_job(FaultCode fault_code, InternalFault internal) {
   outcome_.fault = fault_code;
+  outcome_.internal_fault = internal;
   outcome_.motors_off_confirmed = true;
   return {ExitCode::kControllerFault,
           format("the controller is in FAULT (%s) before the job started; its motors are "
                  "off. Nothing was sent. Remove the cause, then run again with --clear-fault.",
-                 fault_code_name(fault_code))};
+                 fault_description(fault_code, internal))};
 }
 
 Ending Verdict::stopped_before_job(ExitCode code, const std::string& message,

@@ -131,6 +131,7 @@ struct Outcome {
   bool job_started = false;      // START was acknowledged
   bool motors_off_confirmed = false;
   std::optional<FaultCode> fault;
+  InternalFault internal_fault = InternalFault::kNone;  // FAULT(INTERNAL)'s sub-reason
   std::optional<uint32_t> new_session_id;  // after a reset
 };
 

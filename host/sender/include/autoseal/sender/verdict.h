@@ -44,7 +44,8 @@ class Verdict {
   Ending job_over(const JobTally& tally, std::optional<ControllerState> state,
                   const std::optional<StatusMsg>& last_status);
   // The controller is in FAULT during the job: its motors are off, the fault latched.
-  Ending fault(FaultCode fault, const std::string& context, const JobTally& tally);
+  Ending fault(FaultCode fault, InternalFault internal, const std::string& context,
+               const JobTally& tally);
   // A frame from another session arrived during the job. `exact_done`, the old session's done
   // index from the rebooted controller's HELLO, is taken when it is plausible; then
   // tally.done_index becomes it.
@@ -54,7 +55,7 @@ class Verdict {
   // ABORT waited for its answer.
   Ending port_failed(const std::string& reason, const JobTally& tally, bool aborting) const;
   // The controller is in FAULT when the handshake asks; nothing was sent.
-  Ending fault_before_job(FaultCode fault);
+  Ending fault_before_job(FaultCode fault, InternalFault internal);
   // A reason to stop before any START went out: nothing to abort.
   Ending stopped_before_job(ExitCode code, const std::string& message,
                             std::optional<ControllerState> state);
