@@ -6,6 +6,7 @@ add_executable(sender_unit_tests
   command_channel_test.cpp
   handshake_test.cpp
   rtt_estimator_test.cpp
+  session_faults_test.cpp
   session_sim_test.cpp
   verdict_test.cpp
 )
