@@ -47,7 +47,7 @@ class HostMachine final : public Machine {
 
   std::string description() const override { return "firmware core on the host"; }
   void step() override { m_.step(); }
-  void reset() override { m_.reset(ResetCause::kSimulated); }
+  void reset(ResetCause cause) override { m_.reset(cause); }
   bool hang_main_loop() override { return false; }
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override { return m_.host_read(); }

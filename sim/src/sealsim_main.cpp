@@ -57,6 +57,7 @@ struct Options {
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
   double speed = 1.0;
   bool exit_after_job = false;
+  bool reset_on_open = true;  // the board's DTR auto-reset (pty_link.h's AutoReset)
   uint64_t seed = 0;
   sim::FaultRates rx;  // host -> controller
   sim::FaultRates tx;  // controller -> host
@@ -107,7 +108,7 @@ int run(const Options& opt) {
 
   OutputQueue console(kConsoleQueueBytes);
   // The link exists before the path is announced, so a reader of the first line can use either.
-  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed);
+  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, opt.reset_on_open);
   console.keep(STDOUT_FILENO, link.slave_path() + "\n");
   sim::CodeTrace trace(opt.trace);
 
@@ -153,6 +154,12 @@ int run(const Options& opt) {
   while (!finished && g_stop_signal == 0) {
     const auto now = Clock::now();
     const double wall_dt = pacer.wall_dt(now);
+    if (link.reset_on_open()) {
+      // Before the host's first bytes, which then reach the rebooted controller.
+      machine->reset(ResetCause::kExternal);
+      contour.stop();
+      previous = machine->view().state;
+    }
     link.to_controller(*machine, wall_dt, !finishing_since);
     machine->step();
     link.to_host(*machine, wall_dt, !finishing_since);
@@ -253,6 +260,10 @@ int main(int argc, char** argv) {
   app.add_flag("--exit-after-job", opt.exit_after_job,
                "Exit 0 when a job completes, 1 on a fault, once the host has closed the port (at "
                "most 5 s later), so its last replies reach it");
+  app.add_flag("--no-reset-on-open{false}", opt.reset_on_open,
+               "The board does not reset when the host opens the port (by default it does, as a "
+               "Mega's DTR auto-reset: unless the last one to close the port left HUPCL cleared, "
+               "as sealsend does; the first open after sealsim starts finds it just booted)");
   app.add_option("--seed", opt.seed, "Seed for session ids and fault injection (0: random)");
   add_fault_options(app, "rx", "to the controller", opt.rx);
   add_fault_options(app, "tx", "to the host", opt.tx);

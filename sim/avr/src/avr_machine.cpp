@@ -154,9 +154,16 @@ void AvrMachine::after_reset() {
   }
 }
 
-void AvrMachine::reset(ResetCause) {
+void AvrMachine::reset(ResetCause cause) {
   stack_painted_ = false;
   avr_reset(avr_);
+  if (cause == ResetCause::kExternal) {
+    // The reset pin (DTR): MCUSR says EXTRF, as the part's own reset logic sets it.
+    avr_regbit_clear(avr_, avr_->reset_flags.porf);
+    avr_regbit_clear(avr_, avr_->reset_flags.borf);
+    avr_regbit_clear(avr_, avr_->reset_flags.wdrf);
+    avr_regbit_set(avr_, avr_->reset_flags.extrf);
+  }
   after_reset();
   ++boots_;
   probe_live_ = false;

@@ -20,8 +20,8 @@ class FirmwareMachine final : public Machine {
 
   std::string description() const override { return elf_ + " in simavr (ATmega2560, 16 MHz)"; }
   void step() override { m_.step(); }
-  void reset() override {
-    m_.reset(ResetCause::kSimulated);
+  void reset(ResetCause cause) override {
+    m_.reset(cause);
     monitor_.reset();
   }
   bool hang_main_loop() override {

@@ -32,7 +32,7 @@ bool FaultSchedule::inject_due(Machine& machine) {
   if (!reset_due_ && !hang_due_) return false;
   if (reset_due_) {
     ++resets_;
-    machine.reset();
+    machine.reset(ResetCause::kSimulated);
   } else {
     ++hangs_;
     machine.hang_main_loop();

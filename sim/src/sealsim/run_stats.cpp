@@ -93,6 +93,9 @@ std::string RunStats::text(const RunFigures& run) const {
   appendf(out, "\n  holds:               %u by the link watchdog, %u paused by the host\n",
           watchdog_stops_, host_pauses_);
   appendf(out, "  resets injected:     %u\n", run.schedule.resets());
+  const AutoReset& dtr = run.link.auto_reset();
+  appendf(out, "  resets on open:      %u of %u opens%s\n", dtr.resets(), dtr.opens(),
+          dtr.modelled() ? "" : " (--no-reset-on-open)");
   appendf(out, "  hangs injected:      %u\n", run.schedule.hangs());
   if (run.schedule.estop_at_s()) {
     appendf(out, "  e-stop pressed:      at %.3f s\n", *run.schedule.estop_at_s());

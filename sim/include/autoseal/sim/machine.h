@@ -61,9 +61,10 @@ class Machine {
 
   // One millisecond of simulated time.
   virtual void step() = 0;
-  // The injected controller reset of --reset-at-index: motors off, RAM and queue lost, a new
-  // session; the carriage stays where it is.
-  virtual void reset() = 0;
+  // A controller reset: motors off, RAM and queue lost, a new session, HELLO at boot; the carriage
+  // stays where it is. `cause`: kSimulated for --reset-at-index, kExternal for the reset pin (the
+  // port's DTR when the host opens it).
+  virtual void reset(ResetCause cause) = 0;
   // A hung main loop that only the MCU's watchdog can end. False when the machine has no such
   // thing (the host core has no watchdog to test).
   virtual bool hang_main_loop() = 0;
