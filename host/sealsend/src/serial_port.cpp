@@ -192,10 +192,16 @@ SerialPort::SerialPort(const std::string& path, uint32_t baud) : path_(path) {
   }
   // VMIN 1, VTIME 0: a non-blocking read with nothing to read fails with EAGAIN. (VMIN 0 would
   // make it return 0, which Asio rightly takes for the end of the stream.)
+  // HUPCL cleared: DTR stays asserted when the port closes, so the next open gives the Mega's
+  // auto-reset (DTR through a capacitor onto RESET) no edge and the controller keeps its homing
+  // between two commands. Cleared at open, not at close, so it holds however sealsend ends (after
+  // a SIGKILL the kernel's close finds it cleared). libserialport's sp_open clears it as well and
+  // its sp_close restores nothing; this covers the pseudo-ttys and says it in one place.
   termios t{};
   if (::tcgetattr(fd_, &t) == 0) {
     t.c_cc[VMIN] = 1;
     t.c_cc[VTIME] = 0;
+    t.c_cflag &= ~static_cast<tcflag_t>(HUPCL);
     ::tcsetattr(fd_, TCSANOW, &t);
   }
   // One sender per port: a second one would interleave frames with ours.

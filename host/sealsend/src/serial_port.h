@@ -41,7 +41,9 @@ std::string choose_controller_port(const std::vector<PortInfo>& ports);
 // choose_controller_port(list_ports()): `--port auto`.
 std::string find_controller_port();
 
-// An open, configured port. The file descriptor stays owned by this object.
+// An open, configured port (8N1 at the baud rate, raw, HUPCL cleared so that closing it does not
+// drop DTR and the next open does not reset the board). The file descriptor stays owned by this
+// object.
 class SerialPort {
  public:
   SerialPort(const std::string& path, uint32_t baud);
