@@ -134,6 +134,37 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
   EXPECT_NE(trace.front().session, trace.back().session);
 }
 
+// The Mega's DTR auto-reset on the image: a second sealsend finds the same session (sealsend
+// left HUPCL cleared); after a program closed the port with HUPCL set, the next open resets the
+// image, which reports the reset pin (EXTRF) as the cause.
+TEST(HilSealsend, OnlyAnOpenAfterAHangUpResetsTheImage) {
+  TempDir dir("sealsend_hil");
+  write_codes(dir.file("job.txt"), 20, 25);
+  FirmwareSealsim sim(dir, {"--seed", "25"});
+  std::vector<Hello> hellos;
+  const auto run_job = [&] {
+    const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+    EXPECT_EQ(r.code, 0) << r.err;
+    const auto hello = hello_of(r.out);
+    EXPECT_TRUE(hello.has_value()) << r.out;
+    hellos.push_back(hello.value_or(Hello{}));
+  };
+  run_job();
+  run_job();
+  ASSERT_TRUE(open_and_close_with_hupcl(sim.pty()));
+  run_job();
+  // (Not before the hang-up: sealsim reads HUPCL when it sees a close, and a second program that
+  // opened and set it within the same simulated millisecond would hide the first one's setting.)
+  EXPECT_EQ(hupcl_on(sim.pty()), std::optional<bool>(false)) << "sealsend left HUPCL set";
+  const std::string stats = sim.stop();
+  ASSERT_EQ(hellos.size(), 3u);
+  EXPECT_EQ(hellos[1].session_id, hellos[0].session_id) << stats;
+  EXPECT_NE(hellos[2].session_id, hellos[0].session_id) << stats;
+  EXPECT_EQ(hellos[2].reset_cause, "external reset");
+  // The last look may come too late for the count of opens.
+  EXPECT_TRUE(contains(stats, "resets on open:      1 of ")) << stats;
+}
+
 TEST(HilSealsend, CtrlCMidJobAbortsWithMotorsOffAndExits130) {
   TempDir dir("sealsend_hil");
   write_codes(dir.file("job.txt"), 3000, 9);

@@ -1,11 +1,15 @@
 // What the sealsend tests against a live sealsim share (tests/sender and tests/hil): a temporary
-// folder, codes files, the trace and --json readers, sealsim in the background on its pty, and a
+// folder, codes files, the trace and --json readers (the controller's HELLO among them), the
+// port's HUPCL read and set as another program would, sealsim in the background on its pty, and a
 // sealsend run with a bound on its time. The test target defines SEALSEND_PATH and SEALSIM_PATH.
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <termios.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -116,6 +120,45 @@ inline nlohmann::json summary_of(const std::string& text) {
     if (e.is_object() && e.value("event", "") == "summary") return e;
   }
   return {};
+}
+
+// HUPCL in the port's termios, read as any program would: open, tcgetattr, close.
+inline std::optional<bool> hupcl_on(const std::string& port) {
+  const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return std::nullopt;
+  termios t{};
+  const bool ok = ::tcgetattr(fd, &t) == 0;
+  ::close(fd);
+  if (!ok) return std::nullopt;
+  return (t.c_cflag & HUPCL) != 0;
+}
+
+// A program that opens the port and closes it with HUPCL set (a terminal's default, as `stty
+// hupcl` sets it): closing drops DTR.
+inline bool open_and_close_with_hupcl(const std::string& port) {
+  const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return false;
+  termios t{};
+  bool ok = ::tcgetattr(fd, &t) == 0;
+  t.c_cflag |= HUPCL;
+  ok = ok && ::tcsetattr(fd, TCSANOW, &t) == 0;
+  ::close(fd);
+  return ok;
+}
+
+struct Hello {
+  uint32_t session_id = 0;
+  std::string reset_cause;
+};
+
+// The controller's HELLO as sealsend's --json reports it (the first, at connect).
+inline std::optional<Hello> hello_of(const std::string& out) {
+  for (const auto& e : json_lines(out)) {
+    if (e.is_object() && e.value("event", "") == "hello") {
+      return Hello{e.value("session_id", 0u), e.value("reset_cause", "")};
+    }
+  }
+  return std::nullopt;
 }
 
 // sealsim in the background on its pty; stopped (SIGTERM, so it writes its trace) at the end.
