@@ -48,7 +48,8 @@ class AvrMachine {
   AvrMachine& operator=(const AvrMachine&) = delete;
 
   // The reset pin: the MCU restarts (motors off as every pin floats; RAM, queue and position
-  // lost), the carriage stays where it is. The cause is the firmware's to read from MCUSR.
+  // lost), the carriage stays where it is. The cause is the firmware's to read from MCUSR: EXTRF
+  // for kExternal (the pin, as DTR pulls it), otherwise as simavr's reset leaves it.
   void reset(ResetCause cause);
 
   // One millisecond of simulated time (16 000 CPU cycles).
