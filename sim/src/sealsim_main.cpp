@@ -57,7 +57,7 @@ struct Options {
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
   double speed = 1.0;
   bool exit_after_job = false;
-  bool reset_on_open = true;  // the board's DTR auto-reset (pty_link.h's AutoReset)
+  bool no_reset_on_open = false;  // no DTR auto-reset of the board (pty_link.h's AutoReset)
   uint64_t seed = 0;
   sim::FaultRates rx;  // host -> controller
   sim::FaultRates tx;  // controller -> host
@@ -108,7 +108,7 @@ int run(const Options& opt) {
 
   OutputQueue console(kConsoleQueueBytes);
   // The link exists before the path is announced, so a reader of the first line can use either.
-  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, opt.reset_on_open);
+  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, !opt.no_reset_on_open);
   console.keep(STDOUT_FILENO, link.slave_path() + "\n");
   sim::CodeTrace trace(opt.trace);
 
@@ -260,7 +260,7 @@ int main(int argc, char** argv) {
   app.add_flag("--exit-after-job", opt.exit_after_job,
                "Exit 0 when a job completes, 1 on a fault, once the host has closed the port (at "
                "most 5 s later), so its last replies reach it");
-  app.add_flag("--no-reset-on-open{false}", opt.reset_on_open,
+  app.add_flag("--no-reset-on-open", opt.no_reset_on_open,
                "The board does not reset when the host opens the port (by default it does, as a "
                "Mega's DTR auto-reset: unless the last one to close the port left HUPCL cleared, "
                "as sealsend does; the first open after sealsim starts finds it just booted)");
