@@ -85,8 +85,8 @@ bool AutoReset::resets_now(Pty& pty) {
     if (use == Pty::HostUse::kOpened) {
       if (open_count_++ != 0) continue;  // DTR is asserted already
       ++opens_;
-      if (!powered_up_ && !dtr_held_ && modelled_) reset = true;
-      powered_up_ = false;
+      if (!first_open_ && !dtr_held_ && modelled_) reset = true;
+      first_open_ = false;
     } else if (open_count_ > 0 && --open_count_ == 0) {
       // Read when the close is seen, at the next simulated millisecond (with --firmware, as long as
       // simavr takes for one): a host that opens the port sooner and changes HUPCL at once hides

@@ -66,7 +66,7 @@ class AutoReset {
  private:
   bool modelled_;
   uint32_t open_count_ = 0;  // the host's descriptors on the slave
-  bool powered_up_ = true;   // no open yet since sealsim started
+  bool first_open_ = true;   // no open yet since sealsim started (the power-up)
   bool dtr_held_ = false;    // the last close left DTR asserted (HUPCL cleared)
   uint32_t opens_ = 0;
   uint32_t resets_ = 0;
