@@ -1,5 +1,6 @@
 // hil_figures: the firmware's figures for CI, measured on the real image in simavr while it runs
 // the paper's closed 1016-code path on the default plant: control-loop pass cycles (last, max),
+// main-loop pass and the rest of a pass after the control period (max), missed ticks,
 // encoder ISR cycles (max), CPU load with both axes at no-load speed, and RAM: static data and the
 // deepest stack (the free RAM is painted before boot; its first overwritten byte marks the
 // deepest the stack went). Not a test: it prints, and exits non-zero only if the job did not run.
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
                 cost.loop_cycles_max > 16000 ? "  <- over one period" : "");
     std::printf("main-loop pass:     max %u cycles (a control period plus the protocol work)\n",
                 cost.pass_cycles_max);
+    std::printf("rest of a pass:     max %u cycles (protocol, LED and watchdog after a control "
+                "pass)\n",
+                cost.after_pass_cycles_max);
     std::printf("missed ticks:       %u\n", cost.missed_ticks);
     std::printf("encoder ISR:        max %u cycles (entry to RETI), %llu interrupts\n",
                 cost.encoder_isr_cycles_max, static_cast<unsigned long long>(cost.encoder_isr_count));

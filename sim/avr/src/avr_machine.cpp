@@ -194,6 +194,7 @@ void AvrMachine::run_until(uint64_t cycle) {
       probe_live_ = false;
       in_control_pass_ = false;
       last_pass_cycle_ = 0;
+      pass_return_cycle_ = 0;
       probe_seen_ = 0;
       in_encoder_isr_ = false;
     }

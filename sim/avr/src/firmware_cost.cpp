@@ -1,7 +1,8 @@
 // The firmware's costs, measured on the running image: the control pass timed from its entry to
-// its return (sealfw_control_pass), the main-loop pass between two entries, each encoder ISR from
-// its vector to RETI, and RAM use from the painted stack. Observations only: nothing here
-// changes what the image does (the time loop calls in, avr_machine.cpp).
+// its return (sealfw_control_pass), the main-loop pass between two entries, the rest of a pass
+// from that return to the next entry, each encoder ISR from its vector to RETI, and RAM use from
+// the painted stack. Observations only: nothing here changes what the image does (the time loop
+// calls in, avr_machine.cpp).
 #include <algorithm>
 
 #include "atmega2560.h"
@@ -41,6 +42,7 @@ void AvrMachine::time_control_pass() {
     // Back in the caller once the call's 3-byte return address is popped (ISRs only push more).
     if (stack_pointer() >= pass_stack_ + 3) {
       in_control_pass_ = false;
+      pass_return_cycle_ = avr_->cycle;
       if (data(kReturnRegister) != 0) {  // a control period ran
         const uint32_t spent = static_cast<uint32_t>(avr_->cycle - pass_entry_cycle_);
         cost_.loop_cycles_last = spent;
@@ -55,6 +57,10 @@ void AvrMachine::time_control_pass() {
       cost_.pass_cycles_max = std::max(cost_.pass_cycles_max, pass);
     }
     last_pass_cycle_ = avr_->cycle;
+    if (pass_return_cycle_ != 0) {
+      const uint32_t after = static_cast<uint32_t>(avr_->cycle - pass_return_cycle_);
+      cost_.after_pass_cycles_max = std::max(cost_.after_pass_cycles_max, after);
+    }
     pass_entry_cycle_ = avr_->cycle;
     pass_stack_ = stack_pointer();
     in_control_pass_ = true;

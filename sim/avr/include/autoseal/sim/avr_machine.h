@@ -25,6 +25,9 @@ struct FirmwareCost {
   uint32_t loop_cycles_last = 0;  // the last control period: sensors, controller, actuators
   uint32_t loop_cycles_max = 0;   // the longest control period
   uint32_t pass_cycles_max = 0;   // the longest main-loop pass: a control period plus protocol
+  // The longest stretch from a control pass's return to the next one's entry: the protocol work,
+  // LED and watchdog of the rest of that main-loop pass (what can hold up the next tick).
+  uint32_t after_pass_cycles_max = 0;
   uint32_t encoder_isr_cycles_max = 0;  // interrupt entry to RETI, the vector jump included
   uint64_t encoder_isr_count = 0;
   uint32_t missed_ticks = 0;
@@ -125,6 +128,7 @@ class AvrMachine {
   uint16_t pass_stack_ = 0;
   uint64_t pass_entry_cycle_ = 0;
   uint64_t last_pass_cycle_ = 0;
+  uint64_t pass_return_cycle_ = 0;  // 0: no control pass returned since boot
   uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
   std::deque<uint8_t> to_controller_;
   std::deque<uint8_t> to_host_;
