@@ -1,5 +1,7 @@
 #include "autoseal/messages.h"
 
+#include <string.h>
+
 namespace autoseal {
 
 namespace {
@@ -255,9 +257,9 @@ bool read_body(ByteReader& r, CodesMsg* m) {
     r.skip(bytes + 1);  // makes done() false: a length error
     return false;
   }
-  for (size_t i = 0; i < bytes; ++i) {
-    m->packed[i] = r.u8();
-  }
+  // One copy, not a checked read per byte: this runs for every CODES frame on the AVR.
+  memcpy(m->packed, r.here(), bytes);
+  r.skip(bytes);
   return r.done() && is_valid(*m);
 }
 
