@@ -36,8 +36,9 @@ class CodeQueue {
   bool push(DirectionCode code);
   // Appends up to `count` codes from `packed` (two a byte, the earlier in the high nibble, as
   // CODES carries them), starting at its code number `first`, as far as there is room. Returns
-  // how many were queued. Copies whole bytes when the nibbles line up: a full CODES frame costs
-  // about a thousand AVR cycles instead of tens of thousands. The caller has checked the codes.
+  // how many were queued. Whole bytes at a time, copied when the nibbles line up and else each
+  // made of two source nibbles: a full CODES frame costs about two thousand AVR cycles either
+  // way. The caller has checked the codes.
   uint16_t push_packed(const uint8_t* packed, uint16_t first, uint16_t count);
   // The code with absolute index `index`; the caller keeps done_index() <= index < next_index().
   DirectionCode at(uint32_t index) const;
