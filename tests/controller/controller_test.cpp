@@ -39,6 +39,28 @@ TEST(SpscRing, HoldsSizeMinusOneAndKeepsOrder) {
   }
 }
 
+TEST(SpscRing, ARunGoesInWholeAcrossTheWrapOrNotAtAll) {
+  core::SpscRing<8> ring;
+  const uint8_t run[5] = {10, 11, 12, 13, 14};
+  uint8_t b = 0;
+  for (int i = 0; i < 5; ++i) {  // head and tail at 5: the next run of 5 wraps
+    ASSERT_TRUE(ring.push(0));
+    ASSERT_TRUE(ring.pop(&b));
+  }
+  ASSERT_TRUE(ring.push(run, 5));
+  EXPECT_EQ(ring.size(), 5u);
+  EXPECT_FALSE(ring.push(run, 3));  // 2 free: nothing goes in
+  EXPECT_EQ(ring.size(), 5u);
+  EXPECT_TRUE(ring.push(run, 2));
+  EXPECT_EQ(ring.free_space(), 0u);
+  const uint8_t expected_order[7] = {10, 11, 12, 13, 14, 10, 11};
+  for (uint8_t expected : expected_order) {
+    ASSERT_TRUE(ring.pop(&b));
+    EXPECT_EQ(b, expected);
+  }
+  EXPECT_FALSE(ring.pop(&b));
+}
+
 TEST(CodeQueue, NibblePackedByAbsoluteIndex) {
   core::CodeQueue q;
   q.reset(1001);  // odd first index: slots start in a low nibble

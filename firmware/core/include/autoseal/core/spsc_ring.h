@@ -38,6 +38,22 @@ class SpscRing {
     return true;
   }
 
+  // Producer side: all `size` bytes, published at once, or none (false) when they do not fit.
+  // One index load and store for the whole run instead of one each per byte.
+  bool push(const uint8_t* data, uint16_t size) {
+    uint8_t head = __atomic_load_n(&head_, __ATOMIC_RELAXED);
+    const uint8_t tail = __atomic_load_n(&tail_, __ATOMIC_ACQUIRE);
+    if (size > static_cast<uint16_t>(kCapacity - ((head - tail) & kMask))) {
+      return false;
+    }
+    for (uint16_t i = 0; i < size; ++i) {
+      buffer_[head] = data[i];
+      head = static_cast<uint8_t>((head + 1) & kMask);
+    }
+    __atomic_store_n(&head_, head, __ATOMIC_RELEASE);
+    return true;
+  }
+
   // Consumer side. False when the ring is empty.
   bool pop(uint8_t* byte) {
     const uint8_t tail = __atomic_load_n(&tail_, __ATOMIC_RELAXED);
