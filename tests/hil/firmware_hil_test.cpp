@@ -1,7 +1,7 @@
 // The image in simavr at the AvrMachine level, where time is counted in CPU cycles, with the real
 // sender library (StreamSession) as its host in simulated time: the paper's closed 1016-code path
-// ends back at its start, and the e-stop pin turns both motor outputs off within one control
-// period (16 000 cycles at 16 MHz and 1 kHz).
+// ends back at its start with no control period missed, and the e-stop pin turns both motor
+// outputs off within one control period (16 000 cycles at 16 MHz and 1 kHz).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -44,6 +44,9 @@ TEST(HilFirmware, ClosedPathOf1016CodesEndsAtItsStart) {
   EXPECT_LE(std::abs(m.plant().encoder_count(Axis::kY) - start_y), tolerance);
   EXPECT_EQ(m.drive_x(), 0);
   EXPECT_EQ(m.drive_y(), 0);
+  // Every control period ran: the image counts a tick that came while the last was still due
+  // (simavr counts cycles, so this is the same on every run).
+  EXPECT_EQ(m.cost().missed_ticks, 0u);
   std::printf("closed path: %zu codes in %.1f s simulated, ends %d, %d counts from its start "
               "(the image measured %d, %d at the last code)\n",
               run.executed.size(), static_cast<double>(run.sim_ms) / 1000.0,

@@ -38,12 +38,25 @@ NakReason nak_for(DecodeResult result) {
 }  // namespace
 
 void Controller::service() {
-  // At most one frame sent or one received frame handled per call, so a main-loop pass stays
-  // well inside one control period on the AVR and the next tick is never late.
+  // One bounded step per call: one reply sent, one received frame handled, or at most
+  // kRxBytesPerService bytes decoded. So the protocol's share of a main-loop pass stays far below
+  // a control period on the AVR and the next tick is never late, whatever the host sends.
+  if (status_built_) {
+    if (tx_.free_space() < kMaxReplyWireSize) return;  // its snapshot goes before anything else
+    status_built_ = false;
+    send_frame(static_cast<uint8_t>(MessageType::kStatus), status_body_, status_body_size_,
+               status_body_valid_);
+    return;
+  }
   if (ack_pending_) {
     if (tx_.free_space() < kMaxReplyWireSize) return;  // it must go before any later reply
     ack_pending_ = false;
     send_ack(ack_pending_seq_);
+    return;
+  }
+  if (frame_pending_ && tx_.free_space() >= kTxReserve) {
+    frame_pending_ = false;
+    handle_frame(frame_status_);
     return;
   }
   if (hello_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
@@ -53,14 +66,18 @@ void Controller::service() {
   }
   if (status_pending_ && tx_.free_space() >= kMaxReplyWireSize) {
     status_pending_ = false;
-    send_status();
+    build_status();
     return;
   }
+  // The decoder holds a finished frame until it is handled: no byte goes in before that.
+  if (frame_pending_ || tx_.free_space() < kTxReserve) return;
   uint8_t byte = 0;
-  while (tx_.free_space() >= kTxReserve && rx_.pop(&byte)) {
+  for (uint8_t n = 0; n < kRxBytesPerService && rx_.pop(&byte); ++n) {
     const FrameStatus status = decoder_.push(byte);
     if (status != FrameStatus::kPending) {
-      handle_frame(status);
+      // Handled in the next call: decoding and answering in one would make the longest pass.
+      frame_pending_ = true;
+      frame_status_ = status;
       return;
     }
   }
@@ -101,7 +118,7 @@ void Controller::handle_frame(FrameStatus status) {
     case MessageType::kGetStatus: {
       const DecodeResult r = empty_body_result();
       if (r == DecodeResult::kOk) {
-        send_status();
+        build_status();
       } else {
         send_nak(seq, nak_for(r));
       }
@@ -220,23 +237,21 @@ void Controller::send(const Message& message) {
 }
 
 void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
-  uint8_t wire[kMaxWireFrameSize];
-  const size_t n = valid ? encode_frame(type, tx_seq_, body, body_size, wire, sizeof wire) : 0;
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
+  uint8_t wire[1 + kMaxWireFrameSize];
+  wire[0] = kFrameDelimiter;
+  const size_t n =
+      valid ? encode_frame(type, tx_seq_, body, body_size, wire + 1, sizeof wire - 1) : 0;
   // An unencodable reply or a full ring is a firmware bug: every caller checked for room.
   if (n == 0) {
     enter_fault(FaultCode::kInternal, InternalFault::kReplyUnencodable);
     return;
   }
-  if (n + 1 > tx_.free_space()) {
+  if (!tx_.push(wire, static_cast<uint16_t>(n + 1))) {
     enter_fault(FaultCode::kInternal, InternalFault::kTxRingFull);
     return;
   }
   ++tx_seq_;
-  tx_.push(kFrameDelimiter);
-  for (size_t i = 0; i < n; ++i) {
-    tx_.push(wire[i]);
-  }
 }
 
 void Controller::send_ack(uint8_t seq) {
@@ -260,7 +275,16 @@ void Controller::send_nak(uint8_t seq, NakReason reason) {
   send(nak);
 }
 
-void Controller::send_status() { send(status()); }
+// A STATUS in two passes: the snapshot and its body in this one, framing and sending in the next
+// (together they would make the longest main-loop pass on the AVR).
+void Controller::build_status() {
+  const StatusMsg snapshot = status();
+  ByteWriter writer(status_body_, sizeof status_body_);
+  write_body(snapshot, writer);
+  status_body_valid_ = writer.ok() && is_valid(snapshot);
+  status_body_size_ = static_cast<uint8_t>(writer.size());
+  status_built_ = true;
+}
 
 void Controller::send_hello() { send(hello()); }
 

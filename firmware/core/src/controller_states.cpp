@@ -55,6 +55,8 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   hello_pending_ = true;
   status_pending_ = false;
   ack_pending_ = false;
+  frame_pending_ = false;
+  status_built_ = false;
   save_carry();
 }
 

@@ -70,9 +70,15 @@ class Controller {
   // The fixed-rate loop: safety checks, reference, servo. Returns what the motors and valve get.
   ActuatorCommand control_tick(const SensorSample& in);
 
-  // Drains received bytes, answers complete frames, sends pending HELLO/STATUS. Never blocks; it
-  // stops reading while the TX ring lacks room for a worst-case reply, so no reply is dropped.
+  // Drains received bytes, answers complete frames, sends pending HELLO/STATUS, one bounded step
+  // a call (a reply sent, a frame handled, or up to kRxBytesPerService bytes decoded). Never
+  // blocks; it stops reading while the TX ring lacks room for a worst-case reply, so no reply is
+  // dropped.
   void service();
+
+  // Received bytes one service() call decodes at most: a few thousand AVR cycles, and still many
+  // times the 11.5 bytes a millisecond that 115200 baud brings, at several calls a period.
+  static constexpr uint8_t kRxBytesPerService = 32;
 
   // Host-side observer for executed codes (the trace); null to switch off.
   void set_code_done_observer(CodeDoneObserver observer, void* context) {
@@ -123,7 +129,7 @@ class Controller {
 
   void send_ack(uint8_t seq);
   void send_nak(uint8_t seq, NakReason reason);
-  void send_status();
+  void build_status();
   void send_hello();
   template <typename Message>
   void send(const Message& message);
@@ -182,7 +188,13 @@ class Controller {
   bool hello_pending_ = false;
   bool ack_pending_ = false;  // a CODES frame was queued; its ACK goes out next pass
   uint8_t ack_pending_seq_ = 0;
+  bool frame_pending_ = false;  // the decoder holds a finished frame, handled next pass
+  FrameStatus frame_status_ = FrameStatus::kPending;
   bool status_pending_ = false;
+  bool status_built_ = false;  // status_body_ holds a STATUS snapshot, sent next pass
+  bool status_body_valid_ = false;
+  uint8_t status_body_size_ = 0;
+  uint8_t status_body_[kStatusBodySize] = {};
   LinkCounters link_ = {};
 
   // Reset carry.
