@@ -1,5 +1,6 @@
 // sealsim's --config file: plain `key = value` lines, `#` starts a comment. Plant keys are those
-// of set_plant_param (motor.*, x.*, y.*, substep_s); controller keys start with `controller.`.
+// of set_plant_param (motor.*, x.*, y.*, switch.*, substep_s, limits, seed); controller keys
+// start with `controller.`.
 #pragma once
 
 #include <span>
