@@ -25,12 +25,12 @@ bool below(uint8_t value, uint8_t count) { return value < count; }
 
 bool is_host_message(uint8_t type) {
   return type >= static_cast<uint8_t>(MessageType::kConnect) &&
-         type <= static_cast<uint8_t>(MessageType::kGetStatus);
+         type <= static_cast<uint8_t>(MessageType::kSaveSettings);
 }
 
 bool is_controller_message(uint8_t type) {
   return type >= static_cast<uint8_t>(MessageType::kHello) &&
-         type <= static_cast<uint8_t>(MessageType::kStatus);
+         type <= static_cast<uint8_t>(MessageType::kSetting);
 }
 
 const char* message_type_name(uint8_t type) {
@@ -44,10 +44,17 @@ const char* message_type_name(uint8_t type) {
     case MessageType::kHeartbeat: return "HEARTBEAT";
     case MessageType::kClearFault: return "CLEAR_FAULT";
     case MessageType::kGetStatus: return "GET_STATUS";
+    case MessageType::kHome: return "HOME";
+    case MessageType::kMoveTo: return "MOVE_TO";
+    case MessageType::kJog: return "JOG";
+    case MessageType::kGetSetting: return "GET_SETTING";
+    case MessageType::kSetSetting: return "SET_SETTING";
+    case MessageType::kSaveSettings: return "SAVE_SETTINGS";
     case MessageType::kHello: return "HELLO";
     case MessageType::kAck: return "ACK";
     case MessageType::kNak: return "NAK";
     case MessageType::kStatus: return "STATUS";
+    case MessageType::kSetting: return "SETTING";
   }
   return "UNKNOWN";
 }
@@ -59,6 +66,9 @@ const char* controller_state_name(ControllerState state) {
     case ControllerState::kStopping: return "STOPPING";
     case ControllerState::kHold: return "HOLD";
     case ControllerState::kFault: return "FAULT";
+    case ControllerState::kHoming: return "HOMING";
+    case ControllerState::kMoving: return "MOVING";
+    case ControllerState::kJogging: return "JOGGING";
   }
   return "UNKNOWN";
 }
@@ -72,6 +82,9 @@ const char* fault_code_name(FaultCode fault) {
     case FaultCode::kFollowingErrorX: return "X following error over limit";
     case FaultCode::kFollowingErrorY: return "Y following error over limit";
     case FaultCode::kInternal: return "internal firmware error";
+    case FaultCode::kHomingFailed: return "homing failed";
+    case FaultCode::kSoftLimit: return "soft limit: a code would leave the travel";
+    case FaultCode::kLimit: return "limit switch pressed";
   }
   return "unknown fault";
 }
@@ -89,10 +102,82 @@ const char* internal_fault_name(InternalFault reason) {
   return "internal: unknown reason";
 }
 
-const char* fault_description(FaultCode fault, InternalFault reason) {
-  return fault == FaultCode::kInternal && reason != InternalFault::kNone
-             ? internal_fault_name(reason)
-             : fault_code_name(fault);
+const char* limit_switch_name(LimitSwitchId s) {
+  switch (s) {
+    case LimitSwitchId::kXMin: return "X-min";
+    case LimitSwitchId::kXMax: return "X-max";
+    case LimitSwitchId::kYMin: return "Y-min";
+    case LimitSwitchId::kYMax: return "Y-max";
+  }
+  return "unknown switch";
+}
+
+const char* homing_failure_name(HomingFailure failure) {
+  switch (failure) {
+    case HomingFailure::kNone: return "none";
+    case HomingFailure::kXNotFound:
+      return "homing failed: X-min switch not found within the travel plus the margin";
+    case HomingFailure::kXStuck: return "homing failed: X-min switch did not release";
+    case HomingFailure::kYNotFound:
+      return "homing failed: Y-min switch not found within the travel plus the margin";
+    case HomingFailure::kYStuck: return "homing failed: Y-min switch did not release";
+  }
+  return "homing failed: unknown reason";
+}
+
+namespace {
+
+const char* limit_fault_name(uint8_t detail) {
+  switch (static_cast<LimitSwitchId>(detail)) {
+    case LimitSwitchId::kXMin: return "limit switch X-min pressed";
+    case LimitSwitchId::kXMax: return "limit switch X-max pressed";
+    case LimitSwitchId::kYMin: return "limit switch Y-min pressed";
+    case LimitSwitchId::kYMax: return "limit switch Y-max pressed";
+  }
+  return "limit switch pressed";
+}
+
+}  // namespace
+
+const char* fault_description(FaultCode fault, InternalFault reason, uint8_t detail) {
+  if (fault == FaultCode::kInternal && reason != InternalFault::kNone) {
+    return internal_fault_name(reason);
+  }
+  if (fault == FaultCode::kHomingFailed && detail != 0 && detail < kHomingFailureCount) {
+    return homing_failure_name(static_cast<HomingFailure>(detail));
+  }
+  if (fault == FaultCode::kLimit && detail < kLimitSwitchIdCount) {
+    return limit_fault_name(detail);
+  }
+  return fault_code_name(fault);
+}
+
+bool fault_detail_valid(FaultCode fault, uint8_t detail) {
+  switch (fault) {
+    case FaultCode::kHomingFailed: return detail != 0 && detail < kHomingFailureCount;
+    case FaultCode::kLimit: return detail < kLimitSwitchIdCount;
+    default: return detail == 0;
+  }
+}
+
+const char* job_end_name(JobEnd end) {
+  switch (end) {
+    case JobEnd::kNone: return "none";
+    case JobEnd::kCompleted: return "completed";
+    case JobEnd::kHostAbort: return "aborted by host";
+    case JobEnd::kOperatorAbort: return "aborted by the operator's abort button";
+    case JobEnd::kFault: return "ended by a fault";
+  }
+  return "unknown";
+}
+
+const char* settings_origin_name(SettingsOrigin origin) {
+  switch (origin) {
+    case SettingsOrigin::kStored: return "stored in EEPROM";
+    case SettingsOrigin::kDefaultsBlank: return "defaults (EEPROM blank)";
+    case SettingsOrigin::kDefaultsCorrupt: return "defaults (EEPROM corrupt or of another version)";
+  }
+  return "unknown";
 }
 
 const char* hold_reason_name(HoldReason reason) {
@@ -100,6 +185,7 @@ const char* hold_reason_name(HoldReason reason) {
     case HoldReason::kNone: return "none";
     case HoldReason::kHostPause: return "paused by host";
     case HoldReason::kLinkLost: return "link lost";
+    case HoldReason::kOperator: return "feed hold button";
   }
   return "unknown";
 }
@@ -113,6 +199,9 @@ const char* nak_reason_name(NakReason reason) {
     case NakReason::kGap: return "gap in code indices";
     case NakReason::kQueueFull: return "queue full";
     case NakReason::kBadState: return "not allowed in this state";
+    case NakReason::kNotHomed: return "not homed";
+    case NakReason::kOutsideTravel: return "outside the travel";
+    case NakReason::kNotAtStart: return "carriage not at the job's start";
   }
   return "unknown";
 }
@@ -153,6 +242,15 @@ bool is_valid(const GetStatusMsg&) { return true; }
 
 bool is_valid(const StartMsg& m) { return m.end_index > m.first_index; }
 
+bool is_valid(const HomeMsg& m) { return m.axes != 0 && (m.axes & ~(kHomeX | kHomeY)) == 0; }
+bool is_valid(const MoveToMsg&) { return true; }
+bool is_valid(const JogMsg& m) { return m.continuous <= 1; }
+bool is_valid(const GetSettingMsg&) { return true; }
+bool is_valid(const SetSettingMsg&) { return true; }
+bool is_valid(const SaveSettingsMsg&) { return true; }
+
+bool is_valid(const SettingMsg& m) { return m.id < m.settings_count; }
+
 bool is_valid(const CodesMsg& m) {
   if (m.count == 0 || m.count > kMaxCodesPerFrame) {
     return false;
@@ -182,7 +280,8 @@ bool is_valid(const HelloMsg& m) {
          m.max_codes_per_frame <= kMaxCodesPerFrame &&
          below(static_cast<uint8_t>(m.reset_cause), kResetCauseCount) &&
          (m.previous_session_id != 0 || m.previous_done_index == 0) &&
-         m.previous_session_id != m.session_id;
+         m.previous_session_id != m.session_id && m.settings_count != 0 &&
+         below(static_cast<uint8_t>(m.settings_origin), kSettingsOriginCount);
 }
 
 bool is_valid(const AckMsg& m) {
@@ -202,7 +301,10 @@ bool is_valid(const StatusMsg& m) {
          (m.fault == FaultCode::kInternal) == (m.internal_fault != InternalFault::kNone) &&
          below(static_cast<uint8_t>(m.hold_reason), kHoldReasonCount) &&
          m.done_index <= m.next_index &&
-         (m.state == ControllerState::kFault) == (m.fault != FaultCode::kNone);
+         (m.state == ControllerState::kFault) == (m.fault != FaultCode::kNone) &&
+         fault_detail_valid(m.fault, m.fault_detail) && (m.flags & ~kFlagsDefined) == 0 &&
+         below(static_cast<uint8_t>(m.settings_origin), kSettingsOriginCount) &&
+         below(static_cast<uint8_t>(m.job_end), kJobEndCount);
 }
 
 // --- bodies -------------------------------------------------------------------------------
@@ -222,15 +324,89 @@ bool read_body(ByteReader& r, AbortMsg*) { return read_empty(r); }
 bool read_body(ByteReader& r, HeartbeatMsg*) { return read_empty(r); }
 bool read_body(ByteReader& r, ClearFaultMsg*) { return read_empty(r); }
 bool read_body(ByteReader& r, GetStatusMsg*) { return read_empty(r); }
+void write_body(const SaveSettingsMsg&, ByteWriter&) {}
+bool read_body(ByteReader& r, SaveSettingsMsg*) { return read_empty(r); }
 
 void write_body(const StartMsg& m, ByteWriter& w) {
   w.u32(m.first_index);
   w.u32(m.end_index);
+  w.i32(m.start_x_steps);
+  w.i32(m.start_y_steps);
 }
 
 bool read_body(ByteReader& r, StartMsg* m) {
   m->first_index = r.u32();
   m->end_index = r.u32();
+  m->start_x_steps = r.i32();
+  m->start_y_steps = r.i32();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const HomeMsg& m, ByteWriter& w) { w.u8(m.axes); }
+
+bool read_body(ByteReader& r, HomeMsg* m) {
+  m->axes = r.u8();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const MoveToMsg& m, ByteWriter& w) {
+  w.i32(m.x_counts);
+  w.i32(m.y_counts);
+  w.u32(m.speed_um_s);
+}
+
+bool read_body(ByteReader& r, MoveToMsg* m) {
+  m->x_counts = r.i32();
+  m->y_counts = r.i32();
+  m->speed_um_s = r.u32();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const JogMsg& m, ByteWriter& w) {
+  w.i32(m.dx_counts);
+  w.i32(m.dy_counts);
+  w.u32(m.speed_um_s);
+  w.u8(m.continuous);
+}
+
+bool read_body(ByteReader& r, JogMsg* m) {
+  m->dx_counts = r.i32();
+  m->dy_counts = r.i32();
+  m->speed_um_s = r.u32();
+  m->continuous = r.u8();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const GetSettingMsg& m, ByteWriter& w) { w.u8(m.id); }
+
+bool read_body(ByteReader& r, GetSettingMsg* m) {
+  m->id = r.u8();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const SetSettingMsg& m, ByteWriter& w) {
+  w.u8(m.id);
+  w.i32(m.value);
+}
+
+bool read_body(ByteReader& r, SetSettingMsg* m) {
+  m->id = r.u8();
+  m->value = r.i32();
+  return r.done() && is_valid(*m);
+}
+
+void write_body(const SettingMsg& m, ByteWriter& w) {
+  w.u8(m.request_seq);
+  w.u8(m.id);
+  w.u8(m.settings_count);
+  w.i32(m.value);
+}
+
+bool read_body(ByteReader& r, SettingMsg* m) {
+  m->request_seq = r.u8();
+  m->id = r.u8();
+  m->settings_count = r.u8();
+  m->value = r.i32();
   return r.done() && is_valid(*m);
 }
 
@@ -276,6 +452,13 @@ void write_body(const HelloMsg& m, ByteWriter& w) {
   write_enum(w, m.reset_cause);
   w.u32(m.previous_session_id);
   w.u32(m.previous_done_index);
+  w.u16(m.travel_x_mm);
+  w.u16(m.travel_y_mm);
+  w.u16(m.homing_seek_mm_s);
+  w.u16(m.homing_feed_mm_s);
+  w.u16(m.homing_pulloff_um);
+  w.u8(m.settings_count);
+  write_enum(w, m.settings_origin);
 }
 
 bool read_body(ByteReader& r, HelloMsg* m) {
@@ -291,6 +474,13 @@ bool read_body(ByteReader& r, HelloMsg* m) {
   m->reset_cause = read_enum<ResetCause>(r);
   m->previous_session_id = r.u32();
   m->previous_done_index = r.u32();
+  m->travel_x_mm = r.u16();
+  m->travel_y_mm = r.u16();
+  m->homing_seek_mm_s = r.u16();
+  m->homing_feed_mm_s = r.u16();
+  m->homing_pulloff_um = r.u16();
+  m->settings_count = r.u8();
+  m->settings_origin = read_enum<SettingsOrigin>(r);
   return r.done() && is_valid(*m);
 }
 
@@ -350,6 +540,13 @@ void write_body(const StatusMsg& m, ByteWriter& w) {
   w.u16(m.link.naks_sent);
   w.u16(m.link.uart_overruns);
   w.u16(m.link.uart_frame_errors);
+  w.i32(m.machine_x_counts);
+  w.i32(m.machine_y_counts);
+  w.u8(m.fault_detail);
+  w.u8(m.inputs);
+  w.u8(m.flags);
+  write_enum(w, m.settings_origin);
+  write_enum(w, m.job_end);
 }
 
 bool read_body(ByteReader& r, StatusMsg* m) {
@@ -374,6 +571,13 @@ bool read_body(ByteReader& r, StatusMsg* m) {
   m->link.naks_sent = r.u16();
   m->link.uart_overruns = r.u16();
   m->link.uart_frame_errors = r.u16();
+  m->machine_x_counts = r.i32();
+  m->machine_y_counts = r.i32();
+  m->fault_detail = r.u8();
+  m->inputs = r.u8();
+  m->flags = r.u8();
+  m->settings_origin = read_enum<SettingsOrigin>(r);
+  m->job_end = read_enum<JobEnd>(r);
   return r.done() && is_valid(*m);
 }
 
