@@ -20,6 +20,20 @@ struct SimMachine::Board {
     return static_cast<uint16_t>(std::min<uint32_t>(m.rx_overruns_ - m.rx_overruns_at_boot_, 0xFFFF));
   }
   uint16_t uart_frame_errors() { return 0; }
+  uint8_t limit_switches() {
+    uint8_t pressed = 0;
+    for (int i = 0; i < kLimitSwitchCount; ++i) {
+      if (m.plant_.limit_input(static_cast<LimitSwitch>(i))) pressed |= static_cast<uint8_t>(1u << i);
+    }
+    return pressed;
+  }
+  uint8_t take_limit_trips() { return 0; }
+  uint8_t buttons() { return 0; }
+  void set_nozzle(bool down) { m.last_command_.nozzle_down = down; }
+  void arm_limits(uint8_t switches) { m.last_command_.armed_limits = switches; }
+  bool eeprom_ready() { return true; }
+  uint8_t eeprom_read(uint16_t address) { return m.eeprom_.at(address); }
+  void eeprom_write(uint16_t address, uint8_t value) { m.eeprom_.at(address) = value; }
   void set_drive(int16_t x, int16_t y) {
     m.last_command_.drive_x = x;
     m.last_command_.drive_y = y;
@@ -55,6 +69,8 @@ void SimMachine::reset(ResetCause cause) {
   }
   uint32_t id = 0;
   while (id == 0) id = static_cast<uint32_t>(random_());
+  Board board{*this};
+  core::load_settings(board, controller_);
   controller_.boot(id, cause);
 }
 

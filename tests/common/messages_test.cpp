@@ -139,7 +139,7 @@ TEST(Messages, AckNakStartRoundTrip) {
   EXPECT_EQ(nak.next_index, 77u);
 
   StartMsg start{};
-  ASSERT_EQ(round_trip(wire_of(StartMsg{100, 1016}), &start), DecodeResult::kOk);
+  ASSERT_EQ(round_trip(wire_of(StartMsg{100, 1016, 0, 0}), &start), DecodeResult::kOk);
   EXPECT_EQ(start.first_index, 100u);
   EXPECT_EQ(start.end_index, 1016u);
 }
@@ -191,7 +191,7 @@ TEST(Messages, EveryBodyHasTheSizeItsConstantSays) {
   EXPECT_EQ(body_of(sample_ack()).size(), kAckBodySize);
   EXPECT_EQ(body_of(NakMsg{5, 9, NakReason::kGap, 77}).size(), kNakBodySize);
   EXPECT_EQ(body_of(sample_status()).size(), kStatusBodySize);
-  EXPECT_EQ(body_of(StartMsg{0, 1}).size(), kStartBodySize);
+  EXPECT_EQ(body_of(StartMsg{0, 1, 0, 0}).size(), kStartBodySize);
   EXPECT_EQ(body_of(ConnectMsg{}).size(), kEmptyBodySize);
   EXPECT_EQ(body_of(HeartbeatMsg{}).size(), kEmptyBodySize);
   // A STATUS one byte short or long is a length error, not a misread.
@@ -374,8 +374,8 @@ TEST(Messages, EveryOutOfRangeAckNakStatusStartFieldIsRejected) {
   EXPECT_EQ(decode_body(body_of(s), &status_out), DecodeResult::kOk);
 
   StartMsg start_out{};
-  EXPECT_EQ(decode_body(body_of(StartMsg{10, 10}), &start_out), DecodeResult::kBadField);
-  EXPECT_EQ(decode_body(body_of(StartMsg{11, 10}), &start_out), DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(body_of(StartMsg{10, 10, 0, 0}), &start_out), DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(body_of(StartMsg{11, 10, 0, 0}), &start_out), DecodeResult::kBadField);
   EXPECT_EQ(decode_body(Bytes(7, 0), &start_out), DecodeResult::kBadLength);
 }
 

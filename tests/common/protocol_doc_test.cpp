@@ -85,7 +85,7 @@ std::vector<Example> examples() {
   return {
       {"CONNECT", wire_line(ConnectMsg{}, 0x00)},
       {"HELLO", wire_line(hello, 0x00)},
-      {"START", wire_line(StartMsg{0, 1016}, 0x01)},
+      {"START", wire_line(StartMsg{0, 1016, 0, 0}, 0x01)},
       {"CODES", wire_line(codes, 0x02)},
       {"ACK", wire_line(AckMsg{0x5EA10001, 0x02, ControllerState::kRunning, 5, 0, 507}, 0x01)},
       {"NAK", wire_line(NakMsg{0x5EA10001, 0x07, NakReason::kGap, 240}, 0x02)},

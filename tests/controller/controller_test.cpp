@@ -181,7 +181,7 @@ TEST(States, StartOnlyFromIdleAndDuplicatesAreReacked) {
   EXPECT_EQ(a.state, ControllerState::kRunning);
   EXPECT_EQ(a.next_index, 10u);
   EXPECT_EQ(a.done_index, 10u);
-  rig.send(StartMsg{10, 20}, seq);  // retransmission: same seq
+  rig.send(StartMsg{10, 20, 0, 0}, seq);  // retransmission: same seq
   EXPECT_EQ(rig.ack(seq).state, ControllerState::kRunning);
   EXPECT_EQ(rig.controller().link().duplicates, 1u);
   const uint8_t other = rig.start(0, 5);

@@ -93,7 +93,7 @@ class Rig {
     return n;
   }
 
-  uint8_t start(uint32_t first, uint32_t end) { return send(StartMsg{first, end}); }
+  uint8_t start(uint32_t first, uint32_t end) { return send(StartMsg{first, end, 0, 0}); }
   uint8_t codes(uint32_t first, const std::vector<DirectionCode>& codes) {
     CodesMsg m{};
     m.first_index = first;

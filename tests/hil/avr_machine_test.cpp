@@ -72,7 +72,7 @@ TEST(Hil, EachCodeMovesThePlantOneStep) {
   m.set_code_done([&](const core::CodeDone& d) { done.push_back(d); });
   link.pump(20);
   const std::vector<int> codes = {4, 4, 3, 2, 1, 8, 7, 6, 5, 4};
-  link.send(StartMsg{0, static_cast<uint32_t>(codes.size())});
+  link.send(StartMsg{0, static_cast<uint32_t>(codes.size()), 0, 0});
   CodesMsg c{};
   for (int v : codes) c.push(direction_code_from_value(static_cast<uint8_t>(v)));
   link.send(c);

@@ -69,7 +69,7 @@ TEST(CommandChannel, AShortWindowRetriesAtAnEighthOfItWhateverTheRto) {
 
 TEST(CommandChannel, TakesTheFirstAnswerOnceAndARepeatedAckNotAgain) {
   Channel c;
-  c.commands.issue(StartMsg{0, 100}, at_ms(0), milliseconds(10000));
+  c.commands.issue(StartMsg{0, 100, 0, 0}, at_ms(0), milliseconds(10000));
   const AckMsg ack = ack_of(c.commands.seq(), ControllerState::kRunning, 0, 0, 100);
   c.w.link.note_acked(ack.acked_seq, at_ms(40), c.w.rtt);
   EXPECT_TRUE(c.commands.take_ack(ack));

@@ -341,6 +341,21 @@ void Board::set_drive(int16_t x, int16_t y) {
 
 void Board::set_valve(bool open) { write<PIN_PORT(kValve)>(mask(kValve), open); }
 
+uint8_t Board::limit_switches() { return 0; }
+uint8_t Board::take_limit_trips() { return 0; }
+uint8_t Board::buttons() { return 0; }
+void Board::set_nozzle(bool) {}
+void Board::arm_limits(uint8_t) {}
+
+bool Board::eeprom_ready() { return eeprom_is_ready(); }
+uint8_t Board::eeprom_read(uint16_t address) {
+  return eeprom_read_byte(reinterpret_cast<const uint8_t*>(address));
+}
+// eeprom_ready() came first, so avr-libc's wait for the previous write is over at once.
+void Board::eeprom_write(uint16_t address, uint8_t value) {
+  eeprom_write_byte(reinterpret_cast<uint8_t*>(address), value);
+}
+
 void Board::kick_tx() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { UCSR0B = static_cast<uint8_t>(UCSR0B | _BV(UDRIE0)); }
 }
@@ -355,7 +370,10 @@ void Board::show_state(ControllerState state, uint32_t ticks) {
   bool on = false;
   switch (state) {
     case ControllerState::kIdle: on = (ticks >> 9) & 1u; break;  // ~1 Hz
-    case ControllerState::kRunning: on = true; break;
+    case ControllerState::kRunning:
+    case ControllerState::kHoming:
+    case ControllerState::kMoving:
+    case ControllerState::kJogging: on = true; break;
     case ControllerState::kStopping:
     case ControllerState::kHold: on = (ticks >> 7) & 1u; break;   // ~4 Hz
     case ControllerState::kFault: on = (ticks >> 5) & 1u; break;  // ~16 Hz

@@ -37,6 +37,14 @@ class Board {
   uint16_t uart_frame_errors();  // RX bytes with a frame error since boot
   void set_drive(int16_t x, int16_t y);
   void set_valve(bool open);
+  uint8_t limit_switches();
+  uint8_t take_limit_trips();
+  uint8_t buttons();
+  void set_nozzle(bool down);
+  void arm_limits(uint8_t switches);
+  bool eeprom_ready();
+  uint8_t eeprom_read(uint16_t address);
+  void eeprom_write(uint16_t address, uint8_t value);
   void kick_tx();
   core::SerialRx& rx();
   core::SerialTx& tx();

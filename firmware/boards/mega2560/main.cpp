@@ -59,6 +59,7 @@ int main() {
   g_board.init();
   g_controller.set_code_done_observer(&record_code_done, nullptr);
   g_controller.use_reset_carry(&g_reset_carry);
+  autoseal::core::load_settings(g_board, g_controller);
   g_controller.boot(g_board.make_session_id(), g_board.reset_cause());
   probe_put(mega2560::kProbeMagic, mega2560::kProbeMagicValue, 2);
   sei();

@@ -302,6 +302,13 @@ HelloMsg Controller::hello() const {
   h.reset_cause = reset_cause_;
   h.previous_session_id = previous_session_id_;
   h.previous_done_index = previous_done_index_;
+  h.travel_x_mm = config_.travel_x_mm;
+  h.travel_y_mm = config_.travel_y_mm;
+  h.homing_seek_mm_s = config_.homing_seek_mm_s;
+  h.homing_feed_mm_s = config_.homing_feed_mm_s;
+  h.homing_pulloff_um = config_.homing_pulloff_um;
+  h.settings_count = kSettingsCount;
+  h.settings_origin = settings_origin_;
   return h;
 }
 
@@ -322,8 +329,21 @@ StatusMsg Controller::status() const {
   s.queue_used = queue_.used();
   s.underruns = underruns_;
   s.link = link_;
+  s.machine_x_counts = sample_.encoder_x;
+  s.machine_y_counts = sample_.encoder_y;
+  s.fault_detail = 0;
+  s.inputs = static_cast<uint8_t>((sample_.switches & 0x0F) | (sample_.estop ? kInputEstop : 0));
+  s.flags = 0;
+  s.settings_origin = settings_origin_;
+  s.job_end = JobEnd::kNone;
   return s;
 }
+
+void Controller::load_settings(const uint8_t*) { settings_origin_ = SettingsOrigin::kDefaultsBlank; }
+
+bool Controller::settings_byte_due(uint16_t*, uint8_t*) const { return false; }
+
+void Controller::settings_byte_written() {}
 
 }  // namespace core
 }  // namespace autoseal

@@ -24,6 +24,9 @@ ActuatorCommand Controller::control_tick(const SensorSample& in) {
       return run_motion();
     case ControllerState::kIdle:
     case ControllerState::kFault:
+    case ControllerState::kHoming:
+    case ControllerState::kMoving:
+    case ControllerState::kJogging:
       break;
   }
   drive_x_ = 0;
@@ -92,7 +95,7 @@ ActuatorCommand Controller::run_motion() {
     enter_state(ControllerState::kHold);
   }
   const bool valve = state_ != ControllerState::kHold && reference_.moving();
-  const ActuatorCommand out = {drive_x_, drive_y_, valve};
+  const ActuatorCommand out = {drive_x_, drive_y_, valve, false, kMotorsOff.armed_limits};
   return out;
 }
 

@@ -50,7 +50,7 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
   // HELLO may ask for fewer codes per frame).
   uint8_t wire[kMaxWireFrameSize];
   uint8_t seq = 1;
-  const size_t start_size = encode_message(StartMsg{first, end}, seq++, wire, sizeof wire);
+  const size_t start_size = encode_message(StartMsg{first, end, 0, 0}, seq++, wire, sizeof wire);
   const std::string start_hex = hex(wire, start_size);
   size_t frames = 0, code_bytes = 0;
   std::string first_frame_hex;

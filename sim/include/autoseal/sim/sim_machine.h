@@ -63,6 +63,7 @@ class SimMachine {
   std::function<void(const core::CodeDone&)> code_done_;
   core::ActuatorCommand last_command_ = core::kMotorsOff;
   bool estop_ = false;
+  std::vector<uint8_t> eeprom_ = std::vector<uint8_t>(4096, 0xFF);  // the ATmega2560's 4 KiB
   uint64_t elapsed_ms_ = 0;
   uint32_t rx_overruns_ = 0;     // since construction
   uint32_t rx_overruns_at_boot_ = 0;  // the count at the last reset: STATUS reports since boot

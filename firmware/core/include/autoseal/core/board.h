@@ -82,13 +82,13 @@ bool run_control_tick(Board& board, Controller& controller) {
   return true;
 }
 
-// Boot: the settings from the EEPROM (the image at address 0), defaults when it is blank or
+// Boot: the settings from the EEPROM (the image at Controller::kSettingsEepromAddress), defaults when it is blank or
 // corrupt. Before Controller::boot().
 template <typename Board, typename Controller>
 void load_settings(Board& board, Controller& controller) {
   uint8_t image[Controller::kSettingsImageSize];
   for (uint16_t i = 0; i < Controller::kSettingsImageSize; ++i) {
-    image[i] = board.eeprom_read(i);
+    image[i] = board.eeprom_read(static_cast<uint16_t>(Controller::kSettingsEepromAddress + i));
   }
   controller.load_settings(image);
 }

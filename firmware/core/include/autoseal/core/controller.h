@@ -59,6 +59,20 @@ class Controller {
         corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
                                     kControlPeriodUs) {}
 
+  // The settings image in the EEPROM (from kSettingsEepromAddress; the bytes below are the
+  // board's, e.g. the Mega's boot counter): what load_settings() reads at boot and a
+  // SAVE_SETTINGS writes, a byte at a time (settings_byte_due).
+  static constexpr uint16_t kSettingsEepromAddress = 16;
+  static constexpr uint16_t kSettingsImageSize = 4;
+
+  // Boot: the settings from the EEPROM image, or the defaults when it is blank or corrupt
+  // (settings_origin() says which). Before boot().
+  void load_settings(const uint8_t* image);
+  // A SAVE_SETTINGS in progress: the next byte to write (core/board.h's run_settings_save).
+  bool settings_byte_due(uint16_t* address, uint8_t* value) const;
+  void settings_byte_written();
+  SettingsOrigin settings_origin() const { return settings_origin_; }
+
   // Where the reset carry lives; by default inside this object, which suits a simulated board
   // whose Controller outlives its resets. Call before boot().
   void use_reset_carry(ResetCarry* carry) { carry_ = carry; }
@@ -159,7 +173,7 @@ class Controller {
   ResetCause reset_cause_ = ResetCause::kUnknown;
   uint32_t session_id_ = 1;
   uint32_t tick_ = 0;
-  SensorSample sample_ = {0, 0, false, 0, 0};
+  SensorSample sample_ = {0, 0, false, 0, 0, 0, 0, 0};
 
   // Job.
   uint32_t end_index_ = 0;
@@ -196,6 +210,9 @@ class Controller {
   uint8_t status_body_size_ = 0;
   uint8_t status_body_[kStatusBodySize] = {};
   LinkCounters link_ = {};
+
+  // Settings.
+  SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
 
   // Reset carry.
   void save_carry();

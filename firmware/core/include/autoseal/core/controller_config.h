@@ -48,6 +48,11 @@ constexpr bool in_range(const ControllerConfig& c) {
 
 static_assert(in_range(ControllerConfig{}), "every default inside its range");
 
+// The settings' count: their wire ids are 0 .. kSettingsCount - 1, in the list's order.
+#define AUTOSEAL_CONFIG_COUNT(type, name, value, lo, hi, meaning) +1
+constexpr uint8_t kSettingsCount = 0 AUTOSEAL_CONTROLLER_PARAMS(AUTOSEAL_CONFIG_COUNT);
+#undef AUTOSEAL_CONFIG_COUNT
+
 // Each parameter's range as constants (ControllerParamRange::kp_q8_max), for static_asserts.
 struct ControllerParamRange {
 #define AUTOSEAL_CONFIG_RANGE(type, name, value, lo, hi, meaning) \

@@ -61,7 +61,9 @@ class Handshake {
   // The handshake's command `name` went unanswered for its whole window.
   HandshakeStep on_gave_up(const char* name) const;
 
-  StartMsg start_message() const { return StartMsg{job_.first_index, end_}; }
+  StartMsg start_message() const {
+    return StartMsg{job_.first_index, end_, job_.start_x_steps, job_.start_y_steps};
+  }
   bool start_sent() const { return start_sent_; }
   uint32_t session_id() const { return session_id_; }  // 0 before the first HELLO
   const std::optional<HelloMsg>& hello() const { return hello_; }

@@ -36,6 +36,9 @@ struct Job {
   std::span<const DirectionCode> codes;  // the whole file; index i is absolute index i
   uint32_t first_index = 0;              // --resume-from
   std::optional<double> step_mm;         // the file's header, if it has one
+  // Where code first_index starts, lattice steps from machine zero (START's start point).
+  int32_t start_x_steps = 0;
+  int32_t start_y_steps = 0;
 };
 
 // Times the session works with. The defaults are the protocol's; tests shorten some.
