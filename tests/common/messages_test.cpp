@@ -63,6 +63,13 @@ HelloMsg sample_hello() {
   m.reset_cause = ResetCause::kExternal;
   m.previous_session_id = 0x12345678;
   m.previous_done_index = 300;
+  m.travel_x_mm = 500;
+  m.travel_y_mm = 400;
+  m.homing_seek_mm_s = 15;
+  m.homing_feed_mm_s = 2;
+  m.homing_pulloff_um = 2000;
+  m.settings_count = 37;
+  m.settings_origin = SettingsOrigin::kDefaultsCorrupt;
   return m;
 }
 
@@ -86,6 +93,12 @@ StatusMsg sample_status() {
   m.queue_used = 300;
   m.underruns = 2;
   m.link = {1000, 3, 4, 5, 6, 7, 8};
+  m.machine_x_counts = 192000;
+  m.machine_y_counts = -768;
+  m.inputs = limit_switch_bit(LimitSwitchId::kXMax) | kInputFeedHold;
+  m.flags = kFlagHomed | kFlagSettingsUnsaved;
+  m.settings_origin = SettingsOrigin::kStored;
+  m.job_end = JobEnd::kOperatorAbort;
   return m;
 }
 
@@ -112,13 +125,21 @@ TEST(Messages, HelloRoundTrip) {
   EXPECT_EQ(out.reset_cause, ResetCause::kExternal);
   EXPECT_EQ(out.previous_session_id, 0x12345678u);
   EXPECT_EQ(out.previous_done_index, 300u);
+  EXPECT_EQ(out.travel_x_mm, 500);
+  EXPECT_EQ(out.travel_y_mm, 400);
+  EXPECT_EQ(out.homing_seek_mm_s, 15);
+  EXPECT_EQ(out.homing_feed_mm_s, 2);
+  EXPECT_EQ(out.homing_pulloff_um, 2000);
+  EXPECT_EQ(out.settings_count, 37);
+  EXPECT_EQ(out.settings_origin, SettingsOrigin::kDefaultsCorrupt);
 }
 
 TEST(Messages, HelloBodyLayoutIsLittleEndian) {
   const Bytes body = body_of(sample_hello());
   const Bytes expected = {kProtocolVersion, 0x01, 0x02, 0x03, 0x01, 0xEE, 0xFF, 0xC0, 0x00, 0x02,
                           0xE0, 0x01, 0xE2, 0x04, 0xF0, 0x02, 0x78, 0x56, 0x34, 0x12,
-                          0x2C, 0x01, 0x00, 0x00};
+                          0x2C, 0x01, 0x00, 0x00, 0xF4, 0x01, 0x90, 0x01, 0x0F, 0x00,
+                          0x02, 0x00, 0xD0, 0x07, 0x25, 0x02};
   EXPECT_EQ(body, expected);
 }
 
@@ -181,9 +202,17 @@ TEST(Messages, StatusBodyLayoutCarriesTheInternalReasonAndTheUartCounts) {
   EXPECT_EQ(body[8], 0xF4);  // done_index 500, little-endian
   EXPECT_EQ(body[9], 0x01);
   EXPECT_EQ((Bytes{body[50], body[51], body[52], body[53]}), (Bytes{7, 0, 8, 0}));
+  // The machine position, then detail, inputs, flags, settings origin, job end.
+  EXPECT_EQ((Bytes(body.begin() + 54, body.end())),
+            (Bytes{0x00, 0xEE, 0x02, 0x00, 0x00, 0xFD, 0xFF, 0xFF, 0, 0x22, 0x09, 0, 3}));
   StatusMsg out{};
   ASSERT_EQ(round_trip(wire_of(m), &out), DecodeResult::kOk);
   EXPECT_EQ(out.internal_fault, InternalFault::kCompletionMismatch);
+  EXPECT_EQ(out.machine_x_counts, 192000);
+  EXPECT_EQ(out.machine_y_counts, -768);
+  EXPECT_EQ(out.inputs, m.inputs);
+  EXPECT_EQ(out.flags, m.flags);
+  EXPECT_EQ(out.job_end, JobEnd::kOperatorAbort);
 }
 
 TEST(Messages, EveryBodyHasTheSizeItsConstantSays) {
@@ -389,12 +418,101 @@ TEST(Messages, WrongTypeIsReportedNotMisread) {
 TEST(Messages, TypeRangesAndNames) {
   for (int t = 0; t < 256; ++t) {
     const auto type = static_cast<uint8_t>(t);
-    const bool host = t >= 0x01 && t <= 0x09;
-    const bool controller = t >= 0x81 && t <= 0x84;
+    const bool host = t >= 0x01 && t <= 0x0F;
+    const bool controller = t >= 0x81 && t <= 0x85;
     EXPECT_EQ(is_host_message(type), host) << t;
     EXPECT_EQ(is_controller_message(type), controller) << t;
     EXPECT_EQ(std::strcmp(message_type_name(type), "UNKNOWN") != 0, host || controller) << t;
   }
+}
+
+TEST(Messages, MachineCommandsRoundTrip) {
+  HomeMsg home{};
+  ASSERT_EQ(round_trip(wire_of(HomeMsg{kHomeX | kHomeY}), &home), DecodeResult::kOk);
+  EXPECT_EQ(home.axes, kHomeX | kHomeY);
+
+  MoveToMsg move{};
+  ASSERT_EQ(round_trip(wire_of(MoveToMsg{192000, -5, 20000}), &move), DecodeResult::kOk);
+  EXPECT_EQ(move.x_counts, 192000);
+  EXPECT_EQ(move.y_counts, -5);
+  EXPECT_EQ(move.speed_um_s, 20000u);
+
+  JogMsg jog{};
+  ASSERT_EQ(round_trip(wire_of(JogMsg{-1, 1, 5000, 1}), &jog), DecodeResult::kOk);
+  EXPECT_EQ(jog.dx_counts, -1);
+  EXPECT_EQ(jog.dy_counts, 1);
+  EXPECT_EQ(jog.speed_um_s, 5000u);
+  EXPECT_EQ(jog.continuous, 1);
+
+  StartMsg start{};
+  ASSERT_EQ(round_trip(wire_of(StartMsg{3, 10, 40, -2}), &start), DecodeResult::kOk);
+  EXPECT_EQ(start.start_x_steps, 40);
+  EXPECT_EQ(start.start_y_steps, -2);
+
+  SetSettingMsg set{};
+  ASSERT_EQ(round_trip(wire_of(SetSettingMsg{12, -70000}), &set), DecodeResult::kOk);
+  EXPECT_EQ(set.id, 12);
+  EXPECT_EQ(set.value, -70000);
+
+  GetSettingMsg get{};
+  ASSERT_EQ(round_trip(wire_of(GetSettingMsg{7}), &get), DecodeResult::kOk);
+  EXPECT_EQ(get.id, 7);
+
+  SettingMsg setting{};
+  ASSERT_EQ(round_trip(wire_of(SettingMsg{0x31, 7, 37, 480}), &setting), DecodeResult::kOk);
+  EXPECT_EQ(setting.request_seq, 0x31);
+  EXPECT_EQ(setting.value, 480);
+
+  SaveSettingsMsg save{};
+  EXPECT_EQ(round_trip(wire_of(SaveSettingsMsg{}), &save), DecodeResult::kOk);
+}
+
+TEST(Messages, MachineCommandsRefuseWhatTheyCannotMean) {
+  HomeMsg home{};
+  EXPECT_EQ(decode_body(Bytes{0x00}, &home), DecodeResult::kBadField);  // no axis
+  EXPECT_EQ(decode_body(Bytes{0x04}, &home), DecodeResult::kBadField);  // no such axis
+  EXPECT_EQ(encode_message(HomeMsg{0}, 1, nullptr, 0), 0u);
+  JogMsg jog{};
+  Bytes body = body_of(JogMsg{1, 0, 0, 1});
+  body.back() = 2;  // neither relative nor continuous
+  EXPECT_EQ(decode_body(body, &jog), DecodeResult::kBadField);
+  SettingMsg setting{};
+  EXPECT_EQ(decode_body(body_of(SettingMsg{1, 37, 37, 0}), &setting), DecodeResult::kBadField);
+  EXPECT_EQ(decode_body(Bytes{1, 2, 3}, &setting), DecodeResult::kBadLength);
+  EXPECT_EQ(body_of(HomeMsg{kHomeY}).size(), kHomeBodySize);
+  EXPECT_EQ(body_of(MoveToMsg{}).size(), kMoveToBodySize);
+  EXPECT_EQ(body_of(JogMsg{}).size(), kJogBodySize);
+  EXPECT_EQ(body_of(GetSettingMsg{}).size(), kGetSettingBodySize);
+  EXPECT_EQ(body_of(SetSettingMsg{}).size(), kSetSettingBodySize);
+  EXPECT_EQ(body_of(SettingMsg{0, 0, 1, 0}).size(), kSettingBodySize);
+}
+
+TEST(Messages, StatusDetailFitsItsFault) {
+  StatusMsg m = sample_status();
+  m.state = ControllerState::kFault;
+  m.fault = FaultCode::kLimit;
+  m.fault_detail = static_cast<uint8_t>(LimitSwitchId::kYMax);
+  StatusMsg out{};
+  ASSERT_EQ(decode_body(body_of(m), &out), DecodeResult::kOk);
+  EXPECT_STREQ(fault_description(out.fault, out.internal_fault, out.fault_detail),
+               "limit switch Y-max pressed");
+  m.fault_detail = kLimitSwitchIdCount;  // no such switch
+  EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
+  m.fault = FaultCode::kHomingFailed;
+  m.fault_detail = 0;  // homing failed says how
+  EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
+  m.fault_detail = static_cast<uint8_t>(HomingFailure::kYStuck);
+  ASSERT_EQ(decode_body(body_of(m), &out), DecodeResult::kOk);
+  EXPECT_STREQ(fault_description(out.fault, out.internal_fault, out.fault_detail),
+               "homing failed: Y-min switch did not release");
+  m.fault = FaultCode::kStallX;  // a fault without a detail carries 0
+  EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
+  m.fault_detail = 0;
+  m.flags = 0x20;  // an undefined flag
+  EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
+  m.flags = kFlagHomed | kFlagNozzleDown;
+  m.job_end = static_cast<JobEnd>(kJobEndCount);
+  EXPECT_EQ(decode_body(body_of(m), &out), DecodeResult::kBadField);
 }
 
 TEST(Messages, EncodeRefusesASmallBuffer) {

@@ -15,6 +15,12 @@ size_t fixed_size(const autoseal::HelloMsg*) { return autoseal::kHelloBodySize; 
 size_t fixed_size(const autoseal::AckMsg*) { return autoseal::kAckBodySize; }
 size_t fixed_size(const autoseal::NakMsg*) { return autoseal::kNakBodySize; }
 size_t fixed_size(const autoseal::StatusMsg*) { return autoseal::kStatusBodySize; }
+size_t fixed_size(const autoseal::HomeMsg*) { return autoseal::kHomeBodySize; }
+size_t fixed_size(const autoseal::MoveToMsg*) { return autoseal::kMoveToBodySize; }
+size_t fixed_size(const autoseal::JogMsg*) { return autoseal::kJogBodySize; }
+size_t fixed_size(const autoseal::GetSettingMsg*) { return autoseal::kGetSettingBodySize; }
+size_t fixed_size(const autoseal::SetSettingMsg*) { return autoseal::kSetSettingBodySize; }
+size_t fixed_size(const autoseal::SettingMsg*) { return autoseal::kSettingBodySize; }
 size_t fixed_size(const autoseal::CodesMsg*) { return SIZE_MAX; }
 size_t fixed_size(const void*) { return autoseal::kEmptyBodySize; }
 
@@ -46,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   const uint8_t* body = data + 1;
   const size_t body_size = size - 1;
-  switch (data[0] % 13) {
+  switch (data[0] % 20) {
     case 0: check<autoseal::ConnectMsg>(body, body_size); break;
     case 1: check<autoseal::StartMsg>(body, body_size); break;
     case 2: check<autoseal::CodesMsg>(body, body_size); break;
@@ -59,6 +65,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 9: check<autoseal::HelloMsg>(body, body_size); break;
     case 10: check<autoseal::AckMsg>(body, body_size); break;
     case 11: check<autoseal::NakMsg>(body, body_size); break;
+    case 12: check<autoseal::HomeMsg>(body, body_size); break;
+    case 13: check<autoseal::MoveToMsg>(body, body_size); break;
+    case 14: check<autoseal::JogMsg>(body, body_size); break;
+    case 15: check<autoseal::GetSettingMsg>(body, body_size); break;
+    case 16: check<autoseal::SetSettingMsg>(body, body_size); break;
+    case 17: check<autoseal::SaveSettingsMsg>(body, body_size); break;
+    case 18: check<autoseal::SettingMsg>(body, body_size); break;
     default: check<autoseal::StatusMsg>(body, body_size); break;
   }
   return 0;
