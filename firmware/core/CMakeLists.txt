@@ -10,6 +10,9 @@ add_library(autoseal_core STATIC
   src/controller_safety.cpp
   src/controller_states.cpp
   src/motion.cpp
+  src/travel_move.cpp
+  src/controller_moves.cpp
+  src/controller_homing.cpp
 )
 target_include_directories(autoseal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(autoseal_core PUBLIC autoseal_common)

@@ -6,6 +6,7 @@ namespace autoseal::sim {
 
 namespace {
 constexpr int kProtocolPassesPerPeriod = 16;
+constexpr int kLimitSlicesPerPeriod = 10;  // 100 us each: two plant substeps
 }
 
 // The Board of core/board.h for the simulated machine.
@@ -27,10 +28,14 @@ struct SimMachine::Board {
     }
     return pressed;
   }
-  uint8_t take_limit_trips() { return 0; }
-  uint8_t buttons() { return 0; }
+  uint8_t take_limit_trips() {
+    const uint8_t trips = m.limit_trips_;
+    m.limit_trips_ = 0;
+    return trips;
+  }
+  uint8_t buttons() { return m.buttons_; }
   void set_nozzle(bool down) { m.last_command_.nozzle_down = down; }
-  void arm_limits(uint8_t switches) { m.last_command_.armed_limits = switches; }
+  void arm_limits(uint8_t switches) { m.armed_limits_ = switches; m.last_command_.armed_limits = switches; }
   bool eeprom_ready() { return true; }
   uint8_t eeprom_read(uint16_t address) { return m.eeprom_.at(address); }
   void eeprom_write(uint16_t address, uint8_t value) { m.eeprom_.at(address) = value; }
@@ -39,6 +44,7 @@ struct SimMachine::Board {
     m.last_command_.drive_y = y;
     m.plant_.set_drive(Axis::kX, x);
     m.plant_.set_drive(Axis::kY, y);
+    m.check_limit_interrupt();  // a drive toward a pressed armed switch is cut at once
   }
   void set_valve(bool open) { m.last_command_.valve = open; }
   void kick_tx() {}
@@ -62,6 +68,8 @@ void SimMachine::reset(ResetCause cause) {
   plant_.set_drive(Axis::kX, 0);
   plant_.set_drive(Axis::kY, 0);
   last_command_ = core::kMotorsOff;
+  armed_limits_ = core::kMotorsOff.armed_limits;
+  limit_trips_ = 0;
   rx_.clear();
   rx_overruns_at_boot_ = rx_overruns_;
   uint8_t byte = 0;
@@ -109,8 +117,35 @@ void SimMachine::step() {
   for (int pass = 0; pass < kProtocolPassesPerPeriod; ++pass) {
     core::run_protocol(board, controller_);
   }
-  plant_.advance(core::kControlPeriodUs * 1e-6);
+  // The period in slices, the board's limit interrupt between them: the pin-change ISR cuts
+  // the drives within microseconds of a press, long before the next control tick.
+  for (int slice = 0; slice < kLimitSlicesPerPeriod; ++slice) {
+    plant_.advance(core::kControlPeriodUs * 1e-6 / kLimitSlicesPerPeriod);
+    check_limit_interrupt();
+  }
   ++elapsed_ms_;
+}
+
+void SimMachine::check_limit_interrupt() {
+  // The board's ISR: an armed switch that reads pressed while its axis drives toward it cuts
+  // both drives and is reported once (take_limit_trips).
+  const int drive[2] = {last_command_.drive_x, last_command_.drive_y};
+  uint8_t trips = 0;
+  for (int i = 0; i < kLimitSwitchCount; ++i) {
+    const auto s = static_cast<LimitSwitch>(i);
+    const int d = drive[static_cast<int>(axis_of(s))];
+    const bool toward = is_min_switch(s) ? d < 0 : d > 0;
+    if ((armed_limits_ & (1u << i)) != 0 && toward && plant_.limit_input(s)) {
+      trips = static_cast<uint8_t>(trips | (1u << i));
+    }
+  }
+  if (trips == 0) return;
+  limit_trips_ = static_cast<uint8_t>(limit_trips_ | trips);
+  limit_trips_seen_ = static_cast<uint8_t>(limit_trips_seen_ | trips);
+  last_command_.drive_x = 0;
+  last_command_.drive_y = 0;
+  plant_.set_drive(Axis::kX, 0);
+  plant_.set_drive(Axis::kY, 0);
 }
 
 void SimMachine::run_ms(uint32_t ms) {

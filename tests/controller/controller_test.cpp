@@ -137,7 +137,8 @@ TEST(Endpoint, BadLengthAndBadFieldAreRefused) {
   EXPECT_EQ(rig.nak(seq).reason, NakReason::kBadLength);
   seq = rig.send_raw(static_cast<uint8_t>(MessageType::kStart), {0, 0, 0});
   EXPECT_EQ(rig.nak(seq).reason, NakReason::kBadLength);
-  seq = rig.send_raw(static_cast<uint8_t>(MessageType::kStart), {5, 0, 0, 0, 5, 0, 0, 0});  // end == first
+  seq = rig.send_raw(static_cast<uint8_t>(MessageType::kStart),
+                     {5, 0, 0, 0, 5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});  // end == first
   EXPECT_EQ(rig.nak(seq).reason, NakReason::kBadField);
   EXPECT_EQ(rig.state(), ControllerState::kIdle);
   rig.start(0, 100);
@@ -181,7 +182,7 @@ TEST(States, StartOnlyFromIdleAndDuplicatesAreReacked) {
   EXPECT_EQ(a.state, ControllerState::kRunning);
   EXPECT_EQ(a.next_index, 10u);
   EXPECT_EQ(a.done_index, 10u);
-  rig.send(StartMsg{10, 20, 0, 0}, seq);  // retransmission: same seq
+  rig.send(rig.start_msg(10, 20), seq);  // retransmission: same seq
   EXPECT_EQ(rig.ack(seq).state, ControllerState::kRunning);
   EXPECT_EQ(rig.controller().link().duplicates, 1u);
   const uint8_t other = rig.start(0, 5);
@@ -416,6 +417,7 @@ TEST(Safety, EstopCutsTheMotorsWithinOneControlPeriod) {
 
 TEST(Safety, StalledAxisFaults) {
   Rig rig;
+  rig.prepare_job();
   rig.machine.plant().set_jammed(sim::Axis::kY, true);
   rig.start(0, 10);
   rig.codes(0, repeat(D::kNorth, 10));
@@ -428,10 +430,9 @@ TEST(Safety, StalledAxisFaults) {
 TEST(Safety, FollowingErrorFaults) {
   core::ControllerConfig config;
   config.stall_ms = 60000;  // let the following error trip first
-  sim::PlantParams weak;
-  weak.motor.supply_v = 4.0;  // too weak to keep up with the profile
-  weak.motor.stall_current_a = 4.0 / 2.4;
-  Rig rig(config, weak);
+  Rig rig(config);
+  rig.prepare_job();
+  rig.machine.plant().set_jammed(sim::Axis::kX, true);  // it cannot keep up with the profile
   rig.start(0, 30);
   rig.codes(0, repeat(D::kEast, 30));
   ASSERT_TRUE(rig.run_until([&] { return rig.state() == ControllerState::kFault; }, 5000));
@@ -445,6 +446,7 @@ class EachCode : public ::testing::TestWithParam<int> {};
 
 TEST_P(EachCode, MovesThePlantExactlyOneStepOnTheRightAxes) {
   Rig rig;
+  rig.prepare_job();
   const D code = direction_code_from_value(static_cast<uint8_t>(GetParam()));
   const int32_t x0 = rig.machine.plant().encoder_count(sim::Axis::kX);
   const int32_t y0 = rig.machine.plant().encoder_count(sim::Axis::kY);
@@ -476,7 +478,10 @@ TEST(Motion, DiagonalMovesBothAxesTogether) {
 }
 
 TEST(Motion, ClosedPathOf1016CodesEndsAtItsStart) {
-  Rig rig;
+  core::ControllerConfig config;
+  config.travel_y_mm = 500;  // the contour spans 437.5 x 450 mm
+  Rig rig(config);
+  rig.job_start = {160, 362};  // it runs x -158..191 and y -360..0 steps from its start
   const auto codes = sim::closed_contour(1016);
   rig.start(0, 1016);
   uint32_t sent = 0;  // next_index as the controller acknowledged it

@@ -70,19 +70,27 @@ TEST(FixedPoint, ServoAtItsLargestGainsAndOperandsSaturatesTheRightWay) {
   }
 }
 
-TEST(FixedPoint, ThirtyThousandStepsOneWayArriveExactly) {
-  constexpr uint32_t kSteps = 30000;
-  core::ControllerConfig config;  // 480 counts per step: 14.4 million counts, 37.5 m of screw
+TEST(FixedPoint, ThirtyThousandStepsAcrossTheTravelArriveExactly) {
+  // Twenty crossings of a 2 m travel, 1500 steps each: every segment's Q8 fraction would add up
+  // to a drift, and none may.
+  constexpr uint32_t kRun = 1500;
+  constexpr uint32_t kSteps = 20 * kRun;
+  core::ControllerConfig config;
+  config.travel_x_mm = 2000;
   Rig rig(config);
+  rig.job_start = {50, 100};
   const int32_t cps = config.counts_per_step();
   rig.start(0, kSteps);
   uint32_t sent = 0;
-  const std::vector<DirectionCode> frame(kMaxCodesPerFrame, DirectionCode::kEast);
   const bool finished = rig.run_until(
       [&] {
         if (sent < kSteps && rig.controller().queue().free_space() >= kMaxCodesPerFrame) {
           const uint32_t n = std::min<uint32_t>(kMaxCodesPerFrame, kSteps - sent);
-          sent = rig.ack(rig.codes(sent, {frame.begin(), frame.begin() + n})).next_index;
+          std::vector<DirectionCode> frame;
+          for (uint32_t i = sent; i < sent + n; ++i) {
+            frame.push_back((i / kRun) % 2 == 0 ? DirectionCode::kEast : DirectionCode::kWest);
+          }
+          sent = rig.ack(rig.codes(sent, frame)).next_index;
         }
         return rig.state() != ControllerState::kRunning;
       },
@@ -92,15 +100,15 @@ TEST(FixedPoint, ThirtyThousandStepsOneWayArriveExactly) {
       << "fault " << fault_description(rig.controller().fault(), rig.controller().internal_fault())
       << " at done " << rig.controller().queue().done_index();
   EXPECT_EQ(rig.controller().queue().done_index(), kSteps);
-  EXPECT_EQ(rig.controller().done_position().x, static_cast<int32_t>(kSteps));
+  EXPECT_EQ(rig.controller().done_position().x, 0);
   EXPECT_EQ(rig.controller().done_position().y, 0);
-  EXPECT_EQ(rig.controller().reference_x_counts(), static_cast<int32_t>(kSteps) * cps);
+  EXPECT_EQ(rig.controller().reference_x_counts(), 0);
   EXPECT_EQ(rig.controller().reference_y_counts(), 0);
   // The last code lands within half the tolerance, nearly at rest.
-  EXPECT_NEAR(rig.controller().measured_x(), static_cast<int32_t>(kSteps) * cps,
-              config.tolerance_counts / 2);
+  EXPECT_NEAR(rig.controller().measured_x(), 0, config.tolerance_counts / 2);
   EXPECT_NEAR(rig.controller().measured_y(), 0, config.tolerance_counts / 2);
-  EXPECT_NEAR(rig.machine.plant().position_mm(sim::Axis::kX), kSteps * 1.25, 0.1);
+  EXPECT_NEAR(rig.machine.plant().position_mm(sim::Axis::kX), 50 * 1.25, 0.1);
+  (void)cps;
 }
 
 }  // namespace

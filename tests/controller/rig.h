@@ -1,14 +1,21 @@
 // Test rig for the controller core: the core on the simulated board (SimMachine: plant, UART
 // wire, 1 ms ticks) with a host end that encodes requests and decodes replies frame by frame.
+// The plant has its travel, hard stops and switches (PlantParams::limits), the travel the
+// controller's; a job's START needs the machine homed and the carriage at the job's start, so
+// start() first homes (HOME) and travels there (MOVE_TO), through the protocol like a sender.
 #pragma once
 
+#include <cmath>
 #include <deque>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
+#include "autoseal/core/motion.h"
 #include "autoseal/sim/sim_machine.h"
 
 namespace autoseal::test {
@@ -19,10 +26,29 @@ struct Reply {
   std::vector<uint8_t> body;
 };
 
+// The plant of a machine: its limits on and its travel the controller's, powered up at
+// (x_mm, y_mm) of the table (machine mm once homed, as the min switch trips at -2 mm and the
+// pull-off is 2 mm).
+inline sim::PlantParams machine_plant(const core::ControllerConfig& config, double x_mm = 30.0,
+                                      double y_mm = 20.0) {
+  sim::PlantParams p;
+  p.limits = true;
+  p.x.travel_mm = config.travel_x_mm;
+  p.y.travel_mm = config.travel_y_mm;
+  p.x.start_mm = x_mm;
+  p.y.start_mm = y_mm;
+  return p;
+}
+
 class Rig {
  public:
-  explicit Rig(core::ControllerConfig config = {}, sim::PlantParams plant = {}, uint32_t baud = 0)
-      : machine(plant, config, baud, 42) {
+  explicit Rig(core::ControllerConfig config = {}, std::optional<sim::PlantParams> plant = {},
+               uint32_t baud = 0)
+      : machine(plant ? *plant : machine_plant(config), config, baud, 42) {
+    // The job's start: the middle of the travel, on the lattice.
+    const double step_mm = config.step_um / 1000.0;
+    job_start = {static_cast<int32_t>(config.travel_x_mm / 2 / step_mm),
+                 static_cast<int32_t>(config.travel_y_mm / 2 / step_mm)};
     step(2);
   }
 
@@ -93,7 +119,52 @@ class Rig {
     return n;
   }
 
-  uint8_t start(uint32_t first, uint32_t end) { return send(StartMsg{first, end, 0, 0}); }
+  // Homes both axes (HOME, heartbeats meanwhile); true when it ended homed and IDLE.
+  bool home(uint8_t axes = kHomeX | kHomeY, uint32_t max_ms = 120000) {
+    const uint8_t seq = send(HomeMsg{axes});
+    AckMsg a{};
+    bool acked = false;
+    while (pop(&a)) acked |= a.acked_seq == seq;
+    if (!acked) return false;
+    return run_until([&] { return state() != ControllerState::kHoming; }, max_ms) &&
+           state() == ControllerState::kIdle && controller().homed();
+  }
+  // MOVE_TO a machine position in counts; true when it ended IDLE.
+  bool move_to(int32_t x_counts, int32_t y_counts, uint32_t speed_um_s = 0,
+               uint32_t max_ms = 200000) {
+    send(MoveToMsg{x_counts, y_counts, speed_um_s});
+    return run_until([&] { return state() != ControllerState::kMoving; }, max_ms) &&
+           state() == ControllerState::kIdle;
+  }
+  // Homed (once) and at job_start: what a START needs.
+  void prepare_job() {
+    const int32_t cps = controller().config().counts_per_step();
+    if (!controller().homed()) {
+      ASSERT_TRUE(home()) << "homing failed: " << describe();
+    }
+    if (controller().machine_x_counts() != job_start.x * cps ||
+        controller().machine_y_counts() != job_start.y * cps) {
+      ASSERT_TRUE(move_to(job_start.x * cps, job_start.y * cps)) << describe();
+    }
+    replies.clear();  // the heartbeats' seqs have wrapped: old ACKs would answer new seqs
+  }
+  StartMsg start_msg(uint32_t first, uint32_t end) const {
+    return StartMsg{first, end, job_start.x, job_start.y};
+  }
+  // START a job [first, end) at job_start (homing and travelling there first when needed), then
+  // wait for the nozzle to settle (the reference waits for it).
+  uint8_t start(uint32_t first, uint32_t end) {
+    if (state() == ControllerState::kIdle) prepare_job();
+    const uint8_t seq = send(start_msg(first, end));
+    step(controller().config().nozzle_settle_ms);
+    return seq;
+  }
+  std::string describe() {
+    const auto& c = controller();
+    return std::string("state ") + controller_state_name(c.state()) + ", fault " +
+           fault_description(c.fault(), c.internal_fault(), c.fault_detail()) + ", machine " +
+           std::to_string(c.machine_x_counts()) + "," + std::to_string(c.machine_y_counts());
+  }
   uint8_t codes(uint32_t first, const std::vector<DirectionCode>& codes) {
     CodesMsg m{};
     m.first_index = first;
@@ -116,6 +187,7 @@ class Rig {
 
   sim::SimMachine machine;
   std::deque<Reply> replies;
+  core::LatticePoint job_start{0, 0};  // where start() starts jobs, steps from machine zero
 
  private:
   void collect() {

@@ -67,7 +67,8 @@ void Controller::complete_codes() {
     done_position_.y += d.dy;
     queue_.pop();
     if (observer_ != nullptr) {
-      const CodeDone done = {index, code, done_position_, measured_x(), measured_y(), tick_};
+      const LatticePoint machine = {job_start_.x + done_position_.x, job_start_.y + done_position_.y};
+      const CodeDone done = {index, code, machine, machine_x_counts(), machine_y_counts(), tick_};
       observer_(observer_context_, done);
     }
   }

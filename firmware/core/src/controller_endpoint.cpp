@@ -25,6 +25,9 @@ bool is_command(uint8_t type) {
     case MessageType::kResume:
     case MessageType::kAbort:
     case MessageType::kClearFault:
+    case MessageType::kHome:
+    case MessageType::kMoveTo:
+    case MessageType::kJog:
       return true;
     default:
       return false;
@@ -152,8 +155,14 @@ void Controller::handle_command(uint8_t type, uint8_t seq) {
   // Length and fields first: a malformed retransmission is refused, not taken for a duplicate.
   DecodeResult r = DecodeResult::kOk;
   StartMsg start = {};
+  HomeMsg home = {};
+  MoveToMsg move = {};
+  JogMsg jog = {};
   switch (static_cast<MessageType>(type)) {
     case MessageType::kStart: r = decode_message(decoder_, &start); break;
+    case MessageType::kHome: r = decode_message(decoder_, &home); break;
+    case MessageType::kMoveTo: r = decode_message(decoder_, &move); break;
+    case MessageType::kJog: r = decode_message(decoder_, &jog); break;
     case MessageType::kPause:
     case MessageType::kResume:
     case MessageType::kAbort:
@@ -171,11 +180,12 @@ void Controller::handle_command(uint8_t type, uint8_t seq) {
   }
   NakReason reason = NakReason::kBadState;
   bool accepted = false;
-  if (type == static_cast<uint8_t>(MessageType::kStart)) {
-    accepted = state_ == ControllerState::kIdle;
-    if (accepted) start_job(start);
-  } else {
-    accepted = execute_command(type, &reason);
+  switch (static_cast<MessageType>(type)) {
+    case MessageType::kStart: accepted = start_job(start, &reason); break;
+    case MessageType::kHome: accepted = execute_home(home, &reason); break;
+    case MessageType::kMoveTo: accepted = execute_move_to(move, &reason); break;
+    case MessageType::kJog: accepted = execute_jog(jog, &reason); break;
+    default: accepted = execute_command(type, &reason); break;
   }
   if (!accepted) {
     send_nak(seq, reason);
@@ -322,20 +332,29 @@ StatusMsg Controller::status() const {
   s.done_index = queue_.done_index();
   s.next_index = queue_.next_index();
   s.end_index = end_index_;
-  s.position_x_steps = done_position_.x;
-  s.position_y_steps = done_position_.y;
+  s.position_x_steps = job_start_.x + done_position_.x;
+  s.position_y_steps = job_start_.y + done_position_.y;
   s.encoder_x = sample_.encoder_x;
   s.encoder_y = sample_.encoder_y;
   s.queue_used = queue_.used();
   s.underruns = underruns_;
   s.link = link_;
-  s.machine_x_counts = sample_.encoder_x;
-  s.machine_y_counts = sample_.encoder_y;
-  s.fault_detail = 0;
-  s.inputs = static_cast<uint8_t>((sample_.switches & 0x0F) | (sample_.estop ? kInputEstop : 0));
-  s.flags = 0;
+  s.machine_x_counts = machine_x_counts();
+  s.machine_y_counts = machine_y_counts();
+  s.fault_detail = fault_detail_;
+  uint8_t inputs = static_cast<uint8_t>(sample_.switches & 0x0F);
+  if ((buttons_ & kButtonCycleStart) != 0) inputs |= kInputCycleStart;
+  if ((buttons_ & kButtonFeedHold) != 0) inputs |= kInputFeedHold;
+  if ((buttons_ & kButtonAbort) != 0) inputs |= kInputAbort;
+  if (sample_.estop) inputs |= kInputEstop;
+  s.inputs = inputs;
+  uint8_t flags = 0;
+  if (homed()) flags |= kFlagHomed;
+  if (valve_open_) flags |= kFlagValveOpen;
+  if (nozzle_down_) flags |= kFlagNozzleDown;
+  s.flags = flags;  // the settings' flags: controller_settings.cpp
   s.settings_origin = settings_origin_;
-  s.job_end = JobEnd::kNone;
+  s.job_end = job_end_;
   return s;
 }
 

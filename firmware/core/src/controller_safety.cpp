@@ -1,37 +1,125 @@
-// The controller's control tick and its safety: e-stop, the link watchdog, following-error and
-// stall limits around the path reference and the two axis servos, the underrun count, and the
-// stop into HOLD. It is not the motion math itself (motion.cpp) nor the decision that a code is
-// done (code_completion.cpp). One class with the other parts (controller.h), split by concern
-// into files.
+// The controller's control tick and its safety: e-stop, the hard limits (the board's interrupt
+// trips and the core's own check every tick), the operator buttons, the link watchdog,
+// following-error and stall limits around the path reference and the two axis servos, the job's
+// soft limit, the underrun count, and the stop into HOLD. It is not the motion math itself
+// (motion.cpp, travel_move.cpp), the travel moves (controller_moves.cpp, controller_homing.cpp)
+// nor the decision that a code is done (code_completion.cpp). One class with the other parts
+// (controller.h), split by concern into files.
 #include "autoseal/core/controller.h"
 #include "autoseal/core/fixed_point.h"
 
 namespace autoseal {
 namespace core {
 
+namespace {
+
+// The limit switches a motion with these signs drives toward.
+uint8_t toward_mask(int32_t vx, int32_t vy) {
+  uint8_t m = 0;
+  if (vx < 0) m |= limit_switch_bit(LimitSwitchId::kXMin);
+  if (vx > 0) m |= limit_switch_bit(LimitSwitchId::kXMax);
+  if (vy < 0) m |= limit_switch_bit(LimitSwitchId::kYMin);
+  if (vy > 0) m |= limit_switch_bit(LimitSwitchId::kYMax);
+  return m;
+}
+
+uint8_t lowest_switch(uint8_t bits) {
+  uint8_t id = 0;
+  while (id < 3 && (bits & (1u << id)) == 0) ++id;
+  return id;
+}
+
+}  // namespace
+
 ActuatorCommand Controller::control_tick(const SensorSample& in) {
   ++tick_;
   sample_ = in;
   link_.uart_overruns = in.uart_overruns;
   link_.uart_frame_errors = in.uart_frame_errors;
+  valve_open_ = false;
+  debounce_buttons(in.buttons);
   if (in.estop) {
     enter_fault(FaultCode::kEmergencyStop);
   }
+  check_limits(in);
+  set_nozzle(in_job());
   switch (state_) {
     case ControllerState::kRunning:
     case ControllerState::kStopping:
     case ControllerState::kHold:
       return run_motion();
-    case ControllerState::kIdle:
-    case ControllerState::kFault:
     case ControllerState::kHoming:
     case ControllerState::kMoving:
     case ControllerState::kJogging:
+      return run_travel();
+    case ControllerState::kIdle:
+    case ControllerState::kFault:
       break;
   }
   drive_x_ = 0;
   drive_y_ = 0;
-  return kMotorsOff;
+  return output(false);
+}
+
+ActuatorCommand Controller::output(bool valve) const {
+  if (state_ == ControllerState::kIdle || state_ == ControllerState::kFault) {
+    ActuatorCommand off = kMotorsOff;
+    off.nozzle_down = nozzle_down_;
+    off.armed_limits = armed_limits_;
+    return off;
+  }
+  const ActuatorCommand out = {drive_x_, drive_y_, valve, nozzle_down_, armed_limits_};
+  return out;
+}
+
+bool Controller::toward_pressed_switch(int32_t dx, int32_t dy) const {
+  return (sample_.switches & toward_mask(dx, dy)) != 0;
+}
+
+void Controller::check_limits(const SensorSample& in) {
+  // A travel move that started on a pressed switch, away from it, leaves it unarmed until it
+  // releases (the servo's jitter at rest must not trip it) or the reference turns toward it.
+  uint8_t guard = 0;
+  if (in_travel()) {
+    guard = static_cast<uint8_t>(limit_guard_ & in.switches &
+                                 ~toward_mask(travel_.velocity_x_q8(), travel_.velocity_y_q8()));
+  }
+  limit_guard_ = guard;
+  uint8_t armed = static_cast<uint8_t>(kMotorsOff.armed_limits & ~guard);
+  if (state_ == ControllerState::kHoming) {
+    // The min switch of the axis being homed is what homing looks for.
+    armed = static_cast<uint8_t>(
+        armed & ~limit_switch_bit(homing_axis_ == 0 ? LimitSwitchId::kXMin : LimitSwitchId::kYMin));
+  }
+  // Trips: the board's interrupt cut the motors, or an armed switch reads pressed while its
+  // axis was driven toward it last period.
+  const uint8_t trips = static_cast<uint8_t>(
+      (in.limit_trips | (in.switches & armed & toward_mask(drive_x_, drive_y_))) & 0x0F);
+  armed_limits_ = armed;
+  if (trips == 0) return;
+  homed_axes_ = 0;  // the carriage went where no legal move goes: its position is not trusted
+  status_pending_ = true;
+  enter_fault(FaultCode::kLimit, InternalFault::kNone, lowest_switch(trips));
+}
+
+void Controller::debounce_buttons(uint8_t raw) {
+  raw = static_cast<uint8_t>(raw & (kButtonCycleStart | kButtonFeedHold | kButtonAbort));
+  if (raw != buttons_raw_) {
+    buttons_raw_ = raw;
+    buttons_change_tick_ = tick_;
+    return;
+  }
+  if (raw == buttons_ || tick_ - buttons_change_tick_ < config_.button_debounce_ms) return;
+  const uint8_t pressed = static_cast<uint8_t>(raw & ~buttons_);
+  buttons_ = raw;
+  status_pending_ = true;
+  // As sealsend's keys: abort, feed hold (PAUSE), cycle start (RESUME).
+  if ((pressed & kButtonAbort) != 0) {
+    abort(JobEnd::kOperatorAbort);
+    return;
+  }
+  if ((pressed & kButtonFeedHold) != 0) pause(HoldReason::kOperator);
+  if ((pressed & kButtonCycleStart) != 0 && state_ != ControllerState::kRunning) resume();
 }
 
 bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
@@ -45,6 +133,40 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
   return *ticks >= stall_limit_ticks_;
 }
 
+// Following error and stall of both servos: false (and the fault entered) when one trips.
+bool Controller::check_servo_limits(int32_t x, int32_t y) {
+  const int32_t limit_q8 = config_.following_error_limit_counts * 256;
+  FaultCode fault = FaultCode::kNone;
+  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) {
+    fault = FaultCode::kFollowingErrorX;
+  } else if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) {
+    fault = FaultCode::kFollowingErrorY;
+  } else if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) {
+    fault = FaultCode::kStallX;
+  } else if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) {
+    fault = FaultCode::kStallY;
+  }
+  if (fault == FaultCode::kNone) return state_ != ControllerState::kFault;
+  enter_fault(fault);
+  return false;
+}
+
+uint32_t Controller::soft_limit_end(uint32_t available_end) {
+  // Each code is checked once, when it comes within reach of the reference: its target lattice
+  // point must lie in [0, travel steps] on both axes.
+  while (limit_checked_index_ < available_end && soft_limit_index_ == UINT32_MAX) {
+    const StepDelta d = delta_of(queue_.at(limit_checked_index_));
+    const LatticePoint p = {limit_checked_point_.x + d.dx, limit_checked_point_.y + d.dy};
+    if (p.x < 0 || p.x > units_.travel_x_steps || p.y < 0 || p.y > units_.travel_y_steps) {
+      soft_limit_index_ = limit_checked_index_;
+      break;
+    }
+    limit_checked_point_ = p;
+    ++limit_checked_index_;
+  }
+  return available_end < soft_limit_index_ ? available_end : soft_limit_index_;
+}
+
 ActuatorCommand Controller::run_motion() {
   if (state_ == ControllerState::kRunning &&
       tick_ - last_rx_tick_ >= link_timeout_ticks_) {
@@ -54,33 +176,37 @@ ActuatorCommand Controller::run_motion() {
   const uint8_t ahead = config_.blend ? config_.max_codes_ahead : 1;
   uint32_t available_end = queue_.done_index() + ahead;
   if (available_end > queue_.next_index()) available_end = queue_.next_index();
+  available_end = soft_limit_end(available_end);
   if (reference_.index() < queue_.done_index() || reference_.index() > queue_.next_index()) {
     enter_fault(FaultCode::kInternal, InternalFault::kReferenceOutsideQueue);
-    return kMotorsOff;
+    return output(false);
   }
-  reference_.tick(queue_, available_end, state_ != ControllerState::kRunning, config_);
+  // The nozzle goes down at START: the reference waits until it has settled.
+  if (nozzle_settled()) {
+    reference_.tick(queue_, available_end, state_ != ControllerState::kRunning, config_);
+  }
 
   const int32_t x = measured_x();
   const int32_t y = measured_y();
   drive_x_ = servo_x_.update(reference_.error_x_q8(x), reference_.velocity_x_q8(), x, config_);
   drive_y_ = servo_y_.update(reference_.error_y_q8(y), reference_.velocity_y_q8(), y, config_);
-
-  const int32_t limit_q8 = config_.following_error_limit_counts * 256;
-  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) {
-    enter_fault(FaultCode::kFollowingErrorX);
-  } else if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) {
-    enter_fault(FaultCode::kFollowingErrorY);
-  } else if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) {
-    enter_fault(FaultCode::kStallX);
-  } else if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) {
-    enter_fault(FaultCode::kStallY);
-  }
-  if (state_ == ControllerState::kFault) return kMotorsOff;
+  if (!check_servo_limits(x, y)) return output(false);
 
   complete_codes();
+  if (state_ == ControllerState::kFault) return output(false);
   if (queue_.done_index() == end_index_) {
+    job_end_ = JobEnd::kCompleted;
     end_job();
-    return kMotorsOff;
+    return output(false);
+  }
+  const int32_t settle_q8 = config_.settle_speed_counts * 256;
+  const bool at_rest = !reference_.moving() &&
+                       !magnitude_exceeds(servo_x_.velocity_q8(), settle_q8) &&
+                       !magnitude_exceeds(servo_y_.velocity_q8(), settle_q8);
+  if (queue_.done_index() == soft_limit_index_ && at_rest) {
+    // Stopped on the last lattice point inside the travel; the next code would leave it.
+    enter_fault(FaultCode::kSoftLimit);
+    return output(false);
   }
   if (state_ == ControllerState::kRunning && queue_.empty() &&
       queue_.done_index() > first_index_) {
@@ -89,14 +215,12 @@ ActuatorCommand Controller::run_motion() {
   } else if (!queue_.empty()) {
     in_underrun_ = false;
   }
-  if (state_ == ControllerState::kStopping && !reference_.moving() &&
-      !magnitude_exceeds(servo_x_.velocity_q8(), config_.settle_speed_counts * 256) &&
-      !magnitude_exceeds(servo_y_.velocity_q8(), config_.settle_speed_counts * 256)) {
+  if (state_ == ControllerState::kStopping && at_rest) {
     enter_state(ControllerState::kHold);
   }
   const bool valve = state_ != ControllerState::kHold && reference_.moving();
-  const ActuatorCommand out = {drive_x_, drive_y_, valve, false, kMotorsOff.armed_limits};
-  return out;
+  valve_open_ = valve;
+  return output(valve);
 }
 
 }  // namespace core

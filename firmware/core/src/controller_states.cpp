@@ -1,9 +1,11 @@
 // The controller's job state machine: boot (and the reset carry that reports the previous
-// session), START, the commands PAUSE, RESUME, ABORT and CLEAR_FAULT, the end of a job and the
-// latched fault. It does not parse frames (controller_endpoint.cpp) or move the carriage
+// session), START and its checks (homed, inside the travel, at the start), the commands PAUSE,
+// RESUME, ABORT and CLEAR_FAULT (from the host or the operator's buttons), the end of a job, the
+// latched fault, the nozzle output and the caches of the settings (derive_config). It does not parse frames (controller_endpoint.cpp) or move the carriage
 // (controller_safety.cpp); it sets the state those parts read. One class with the other parts
 // (controller.h), split by concern into files.
 #include "autoseal/core/controller.h"
+#include "autoseal/core/fixed_point.h"
 
 namespace autoseal {
 namespace core {
@@ -47,6 +49,21 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   last_rx_tick_ = 0;
   drive_x_ = 0;
   drive_y_ = 0;
+  // Machine coordinates are lost with the reset: not homed, counts from here.
+  homed_axes_ = 0;
+  zero_x_ = 0;
+  zero_y_ = 0;
+  job_start_ = {0, 0};
+  job_end_ = JobEnd::kNone;
+  fault_detail_ = 0;
+  nozzle_down_ = false;
+  nozzle_tick_ = 0;
+  valve_open_ = false;
+  armed_limits_ = kMotorsOff.armed_limits;
+  limit_guard_ = 0;
+  buttons_ = 0;
+  buttons_raw_ = 0;
+  buttons_change_tick_ = 0;
   tx_seq_ = 0;
   last_command_type_ = 0;
   last_command_seq_ = 0;
@@ -71,31 +88,19 @@ bool Controller::execute_command(uint8_t type, NakReason* reason) {
   *reason = NakReason::kBadState;
   switch (static_cast<MessageType>(type)) {
     case MessageType::kPause:
-      if (state_ == ControllerState::kIdle || state_ == ControllerState::kFault) return false;
-      if (state_ == ControllerState::kRunning) enter_state(ControllerState::kStopping);
-      if (hold_reason_ != HoldReason::kHostPause) {
-        hold_reason_ = HoldReason::kHostPause;
-        status_pending_ = true;
-      }
-      return true;
+      return pause(HoldReason::kHostPause);
     case MessageType::kResume:
-      if (state_ == ControllerState::kIdle || state_ == ControllerState::kFault) return false;
-      if (state_ != ControllerState::kRunning) {
-        hold_reason_ = HoldReason::kNone;
-        enter_state(ControllerState::kRunning);
-      }
-      return true;
+      return resume();
     case MessageType::kAbort:
-      drive_x_ = 0;
-      drive_y_ = 0;
-      queue_.reset(queue_.done_index());
-      if (state_ != ControllerState::kFault) end_job();
+      abort(JobEnd::kHostAbort);
       return true;
     case MessageType::kClearFault:
       if (state_ != ControllerState::kFault) return true;
+      // A pressed limit switch does not keep the fault: the way off it is a jog away from it.
       if (sample_.estop) return false;
       fault_ = FaultCode::kNone;
       internal_fault_ = InternalFault::kNone;
+      fault_detail_ = 0;
       end_job();
       return true;
     default:
@@ -104,25 +109,78 @@ bool Controller::execute_command(uint8_t type, NakReason* reason) {
   }
 }
 
-void Controller::start_job(const StartMsg& start) {
+bool Controller::pause(HoldReason reason) {
+  if (!in_job()) return false;
+  if (state_ == ControllerState::kRunning) enter_state(ControllerState::kStopping);
+  if (hold_reason_ != reason) {
+    hold_reason_ = reason;
+    status_pending_ = true;
+  }
+  return true;
+}
+
+bool Controller::resume() {
+  if (!in_job()) return false;
+  if (state_ != ControllerState::kRunning) {
+    hold_reason_ = HoldReason::kNone;
+    enter_state(ControllerState::kRunning);
+  }
+  return true;
+}
+
+void Controller::abort(JobEnd how) {
+  drive_x_ = 0;
+  drive_y_ = 0;
+  queue_.reset(queue_.done_index());
+  if (state_ == ControllerState::kFault) return;
+  if (in_job()) job_end_ = how;
+  // A homing aborted leaves its axes not homed (execute_home cleared them).
+  end_job();
+}
+
+bool Controller::start_job(const StartMsg& start, NakReason* reason) {
+  *reason = NakReason::kBadState;
+  if (state_ != ControllerState::kIdle) return false;
+  *reason = NakReason::kNotHomed;
+  if (!homed()) return false;
+  *reason = NakReason::kOutsideTravel;
+  if (start.start_x_steps < 0 || start.start_x_steps > units_.travel_x_steps ||
+      start.start_y_steps < 0 || start.start_y_steps > units_.travel_y_steps) {
+    return false;
+  }
+  const int32_t cps = counts_per_step_;
+  const int32_t origin_x = zero_x_ + start.start_x_steps * cps;
+  const int32_t origin_y = zero_y_ + start.start_y_steps * cps;
+  *reason = NakReason::kNotAtStart;
+  if (magnitude_exceeds(sample_.encoder_x - origin_x, config_.tolerance_counts) ||
+      magnitude_exceeds(sample_.encoder_y - origin_y, config_.tolerance_counts)) {
+    return false;
+  }
   first_index_ = start.first_index;
   end_index_ = start.end_index;
   queue_.reset(start.first_index);
   reference_.reset(start.first_index, counts_per_step_);
-  origin_x_ = sample_.encoder_x;
-  origin_y_ = sample_.encoder_y;
-  servo_x_.reset(0);
-  servo_y_.reset(0);
+  origin_x_ = origin_x;
+  origin_y_ = origin_y;
+  job_start_ = {start.start_x_steps, start.start_y_steps};
+  limit_checked_index_ = start.first_index;
+  limit_checked_point_ = job_start_;
+  soft_limit_index_ = UINT32_MAX;
+  servo_x_.reset(measured_x());
+  servo_y_.reset(measured_y());
   done_position_ = {0, 0};
   underruns_ = 0;
   in_underrun_ = false;
   stall_ticks_x_ = 0;
   stall_ticks_y_ = 0;
-  stall_counts_x_ = 0;
-  stall_counts_y_ = 0;
+  stall_counts_x_ = measured_x();
+  stall_counts_y_ = measured_y();
   hold_reason_ = HoldReason::kNone;
+  job_end_ = JobEnd::kNone;
   save_carry();
   enter_state(ControllerState::kRunning);
+  set_nozzle(true);  // down; the reference waits nozzle_settle_ms (run_motion)
+  return true;
 }
 
 void Controller::end_job() {
@@ -140,14 +198,42 @@ void Controller::enter_state(ControllerState state) {
   }
 }
 
-void Controller::enter_fault(FaultCode fault, InternalFault internal) {
+void Controller::enter_fault(FaultCode fault, InternalFault internal, uint8_t detail) {
   drive_x_ = 0;
   drive_y_ = 0;
   if (state_ == ControllerState::kFault) return;  // the first cause stays latched
+  if (in_job()) job_end_ = JobEnd::kFault;
   fault_ = fault;
   internal_fault_ = internal;
+  fault_detail_ = detail;
   hold_reason_ = HoldReason::kNone;
   enter_state(ControllerState::kFault);
+}
+
+void Controller::set_nozzle(bool down) {
+  if (nozzle_down_ != down) {
+    nozzle_down_ = down;
+    nozzle_tick_ = tick_;
+    status_pending_ = true;
+  }
+}
+
+void Controller::derive_config() {
+  counts_per_step_ = config_.counts_per_step();
+  stall_limit_ticks_ = static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
+  link_timeout_ticks_ = static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs;
+  corrupt_nak_interval_ticks_ =
+      static_cast<uint32_t>(config_.corrupt_nak_interval_ms) * 1000u / kControlPeriodUs;
+  units_ = machine_units(config_);
+  if (geometry_counts_per_rev_ != config_.counts_per_rev || geometry_lead_um_ != config_.lead_um ||
+      geometry_step_um_ != config_.step_um) {
+    // Machine zero in counts means nothing in the new geometry.
+    homed_axes_ = 0;
+    geometry_counts_per_rev_ = config_.counts_per_rev;
+    geometry_lead_um_ = config_.lead_um;
+    geometry_step_um_ = config_.step_um;
+    status_pending_ = true;
+  }
 }
 
 }  // namespace core

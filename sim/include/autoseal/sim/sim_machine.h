@@ -1,6 +1,8 @@
-// The firmware core on a host-simulated board: the plant stands in for motors and encoders, two
-// byte queues stand in for the UART wire (paced at the emulated baud rate), and time is simulated
-// in whole control periods. Used by sealsim, the controller tests and the benchmark.
+// The firmware core on a host-simulated board: the plant stands in for motors, encoders, limit
+// switches and buttons, two byte queues stand in for the UART wire (paced at the emulated baud
+// rate), and time is simulated in whole control periods. Like the Mega's pin-change interrupt,
+// the board cuts both drives when an armed limit switch reads pressed while its axis drives toward
+// it (checked every 100 us of the plant) and reports it once to the core (take_limit_trips). Used by sealsim, the controller tests and the benchmark.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +36,11 @@ class SimMachine {
   std::vector<uint8_t> host_read();
 
   void set_estop(bool asserted) { estop_ = asserted; }
+  // The operator buttons as their pins read now (core::kButton* bits; the core debounces).
+  void set_buttons(uint8_t raw) { buttons_ = raw; }
+  // Switches whose press the emulated limit interrupt answered by cutting the drives, since
+  // construction (for tests; the core's own reports come through take_limit_trips).
+  uint8_t limit_trips_seen() const { return limit_trips_seen_; }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
 
   core::Controller& controller() { return controller_; }
@@ -49,6 +56,7 @@ class SimMachine {
   struct Board;
   static void on_code_done(void* self, const core::CodeDone& done);
   void move_wire_bytes();
+  void check_limit_interrupt();
 
   core::SerialRx rx_;
   core::SerialTx tx_;
@@ -63,6 +71,10 @@ class SimMachine {
   std::function<void(const core::CodeDone&)> code_done_;
   core::ActuatorCommand last_command_ = core::kMotorsOff;
   bool estop_ = false;
+  uint8_t buttons_ = 0;
+  uint8_t armed_limits_ = core::kMotorsOff.armed_limits;
+  uint8_t limit_trips_ = 0;       // not yet taken by the core
+  uint8_t limit_trips_seen_ = 0;
   std::vector<uint8_t> eeprom_ = std::vector<uint8_t>(4096, 0xFF);  // the ATmega2560's 4 KiB
   uint64_t elapsed_ms_ = 0;
   uint32_t rx_overruns_ = 0;     // since construction

@@ -4,7 +4,9 @@
 // often as the loop comes round (it drains the RX ring, answers frames and fills the TX ring).
 // One class (one object in the AVR's RAM, calls the compiler can inline), its parts in one file
 // per concern: controller_endpoint.cpp (protocol), controller_states.cpp (job states, boot),
-// controller_safety.cpp (the control tick and its limits), code_completion.cpp.
+// controller_safety.cpp (the control tick, its limits, the hard limits and the operator buttons),
+// code_completion.cpp, controller_moves.cpp (MOVE_TO, JOG and the travel moves' tick),
+// controller_homing.cpp (HOME), controller_settings.cpp (the settings messages and EEPROM).
 #ifndef AUTOSEAL_CORE_CONTROLLER_H
 #define AUTOSEAL_CORE_CONTROLLER_H
 
@@ -14,6 +16,7 @@
 #include "autoseal/core/code_queue.h"
 #include "autoseal/core/controller_config.h"
 #include "autoseal/core/motion.h"
+#include "autoseal/core/travel_move.h"
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
 
@@ -24,12 +27,12 @@ constexpr uint8_t kFirmwareMajor = 0;
 constexpr uint8_t kFirmwareMinor = 2;
 constexpr uint8_t kFirmwarePatch = 0;
 
-// One executed code, as the simulator's trace records it. Positions from the job origin.
+// One executed code, as the simulator's trace records it. Machine coordinates.
 struct CodeDone {
   uint32_t index;
   DirectionCode code;
-  LatticePoint target;     // lattice point after this code, in steps
-  int32_t measured_x;      // carriage position when the code completed, in counts
+  LatticePoint target;     // lattice point after this code, in steps from machine zero
+  int32_t measured_x;      // carriage position when the code completed, counts from machine zero
   int32_t measured_y;
   uint32_t tick;           // control ticks since boot
 };
@@ -45,6 +48,49 @@ struct ResetCarry {
   uint32_t check;
 };
 
+// The machine settings in the units the core computes with (counts, Q8 counts per tick),
+// derived once when a setting changes (a division costs ~600 AVR cycles), never per tick.
+struct MachineUnits {
+  int32_t travel_x_counts;  // soft limits [0, travel] from machine zero
+  int32_t travel_y_counts;
+  int32_t travel_x_steps;   // the last lattice point inside: floor(travel counts / counts_per_step)
+  int32_t travel_y_steps;
+  int32_t travel_speed_q8;  // speeds in Q8 counts per tick, at most the servo's velocity clamp
+  int32_t jog_unhomed_q8;
+  int32_t homing_seek_q8;
+  int32_t homing_feed_q8;
+  int32_t homing_backoff_counts;
+  int32_t homing_pulloff_counts;
+  int32_t homing_margin_counts;
+  uint64_t um_s_to_q8_q16;  // a wire speed in um/s times this, >> 16: Q8 counts per tick
+};
+
+constexpr int32_t um_to_counts(const ControllerConfig& c, uint32_t um) {
+  return static_cast<int32_t>(static_cast<uint64_t>(um) * c.counts_per_rev / c.lead_um);
+}
+constexpr int32_t mm_s_to_q8(const ControllerConfig& c, uint32_t mm_s) {
+  // mm/s = 1 um per tick: um * counts_per_rev / lead_um counts per tick, Q8.
+  return static_cast<uint64_t>(mm_s) * c.counts_per_rev * 256 / c.lead_um >
+                 static_cast<uint64_t>(ControllerParamRange::cruise_speed_q8_max)
+             ? ControllerParamRange::cruise_speed_q8_max
+             : static_cast<int32_t>(static_cast<uint64_t>(mm_s) * c.counts_per_rev * 256 / c.lead_um);
+}
+constexpr MachineUnits machine_units(const ControllerConfig& c) {
+  return MachineUnits{
+      um_to_counts(c, 1000u * c.travel_x_mm),
+      um_to_counts(c, 1000u * c.travel_y_mm),
+      um_to_counts(c, 1000u * c.travel_x_mm) / static_cast<int32_t>(c.counts_per_step()),
+      um_to_counts(c, 1000u * c.travel_y_mm) / static_cast<int32_t>(c.counts_per_step()),
+      mm_s_to_q8(c, c.travel_speed_mm_s),
+      mm_s_to_q8(c, c.jog_unhomed_mm_s),
+      mm_s_to_q8(c, c.homing_seek_mm_s),
+      mm_s_to_q8(c, c.homing_feed_mm_s),
+      um_to_counts(c, c.homing_backoff_um),
+      um_to_counts(c, c.homing_pulloff_um),
+      um_to_counts(c, 1000u * c.homing_margin_mm),
+      (static_cast<uint64_t>(c.counts_per_rev) << 24) / (static_cast<uint64_t>(c.lead_um) * 1000u)};
+}
+
 class Controller {
  public:
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
@@ -57,7 +103,11 @@ class Controller {
         stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
         link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
         corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
-                                    kControlPeriodUs) {}
+                                    kControlPeriodUs),
+        units_(machine_units(config)),
+        geometry_counts_per_rev_(config.counts_per_rev),
+        geometry_lead_um_(config.lead_um),
+        geometry_step_um_(config.step_um) {}
 
   // The settings image in the EEPROM (from kSettingsEepromAddress; the bytes below are the
   // board's, e.g. the Mega's boot counter): what load_settings() reads at boot and a
@@ -114,6 +164,17 @@ class Controller {
   HelloMsg hello() const;
   StatusMsg status() const;
 
+  // Machine coordinates: homed (both axes) and the carriage in counts from machine zero (from
+  // the power-up position until homed).
+  bool homed() const { return homed_axes_ == (kHomeX | kHomeY); }
+  uint8_t homed_axes() const { return homed_axes_; }
+  int32_t machine_x_counts() const { return sample_.encoder_x - zero_x_; }
+  int32_t machine_y_counts() const { return sample_.encoder_y - zero_y_; }
+  uint8_t fault_detail() const { return fault_detail_; }
+  JobEnd job_end() const { return job_end_; }
+  const MachineUnits& units() const { return units_; }
+  uint8_t buttons() const { return buttons_; }  // debounced kButton* bits
+
   // Motion observers, relative to the job origin (for stats and tests).
   int32_t reference_x_counts() const { return reference_.position_x_counts(); }
   int32_t reference_y_counts() const { return reference_.position_y_counts(); }
@@ -131,11 +192,55 @@ class Controller {
   bool execute_command(uint8_t type, NakReason* reason);
   void handle_codes(uint8_t seq);
 
-  void start_job(const StartMsg& start);
+  // Recomputes every cache of config_ (counts_per_step_, the ticks, units_) after a setting
+  // changed; a change of the step geometry (counts_per_rev, lead_um, step_um) clears homed. The
+  // settings (controller_settings.cpp) call it after every accepted SET_SETTING or load.
+  void derive_config();
+
+  bool start_job(const StartMsg& start, NakReason* reason);
   void end_job();
+  // PAUSE, RESUME and ABORT, from the host or the operator's buttons.
+  bool pause(HoldReason reason);
+  bool resume();
+  void abort(JobEnd how);
+  bool in_job() const {
+    return state_ == ControllerState::kRunning || state_ == ControllerState::kStopping ||
+           state_ == ControllerState::kHold;
+  }
+  bool in_travel() const {
+    return state_ == ControllerState::kHoming || state_ == ControllerState::kMoving ||
+           state_ == ControllerState::kJogging;
+  }
+
+  // Machine coordinates (controller_moves.cpp, controller_homing.cpp).
+  bool execute_home(const HomeMsg& m, NakReason* reason);
+  bool execute_move_to(const MoveToMsg& m, NakReason* reason);
+  bool execute_jog(const JogMsg& m, NakReason* reason);
+  void begin_travel(ControllerState state);
+  bool jog_target(const JogMsg& m, int32_t from_x, int32_t from_y, int32_t* to_x, int32_t* to_y,
+                  NakReason* reason) const;
+  int32_t speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const;
+  bool toward_pressed_switch(int32_t dx, int32_t dy) const;
+  ActuatorCommand run_travel();
+  void finish_travel();
+  void start_travel_axis(uint8_t axis, int32_t target, int32_t speed_q8);
+  void begin_homing_axis();
+  void homing_tick();
+  void homing_failed(bool stuck);
+  // At rest within `tolerance` of the arrived reference, or given up waiting (kSettleTicks).
+  bool carriage_settled(int32_t x, int32_t y, int32_t tolerance) const;
+  // Safety additions (controller_safety.cpp).
+  void check_limits(const SensorSample& in);
+  void debounce_buttons(uint8_t raw);
+  bool check_servo_limits(int32_t x, int32_t y);
+  bool nozzle_settled() const { return tick_ - nozzle_tick_ >= config_.nozzle_settle_ms; }
+  void set_nozzle(bool down);
+  ActuatorCommand output(bool valve) const;
+  uint32_t soft_limit_end(uint32_t available_end);
   void enter_state(ControllerState state);
   // `internal` says which invariant broke when `fault` is kInternal; kNone with every other fault.
-  void enter_fault(FaultCode fault, InternalFault internal = InternalFault::kNone);
+  void enter_fault(FaultCode fault, InternalFault internal = InternalFault::kNone,
+                   uint8_t detail = 0);
   ActuatorCommand run_motion();
   void complete_codes();
   bool code_reached(uint32_t index, LatticePoint target, bool settle) const;
@@ -157,6 +262,7 @@ class Controller {
   uint32_t stall_limit_ticks_;
   uint32_t link_timeout_ticks_;
   uint32_t corrupt_nak_interval_ticks_;
+  MachineUnits units_;
 
   FrameDecoder decoder_;
   CodeQueue queue_;
@@ -183,6 +289,52 @@ class Controller {
   LatticePoint done_position_ = {0, 0};
   uint16_t underruns_ = 0;
   bool in_underrun_ = false;
+
+  LatticePoint job_start_ = {0, 0};  // the job's start, steps from machine zero
+  JobEnd job_end_ = JobEnd::kNone;
+  // The job's soft limit: codes below limit_checked_index_ end inside the travel, and
+  // limit_checked_point_ is where they end; soft_limit_index_ is the first that leaves it.
+  uint32_t limit_checked_index_ = 0;
+  LatticePoint limit_checked_point_ = {0, 0};
+  uint32_t soft_limit_index_ = UINT32_MAX;
+
+  // Machine coordinates.
+  uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
+  int32_t zero_x_ = 0;      // encoder counts at machine zero
+  int32_t zero_y_ = 0;
+  // The step geometry at the last derive_config(): homed is lost when it changes.
+  uint16_t geometry_counts_per_rev_;
+  uint16_t geometry_lead_um_;
+  uint16_t geometry_step_um_;
+
+  // Travel moves (HOMING, MOVING, JOGGING).
+  TravelMove travel_;
+  bool travel_stop_ = false;       // braking to rest; the move ends there
+  bool travel_link_lost_ = false;  // that brake is for the link watchdog: IDLE at rest
+  uint16_t arrived_ticks_ = 0;     // since the reference arrived: the carriage's settling time
+  // The jog: continuous, its last refresh, and the JOG that waits for the brake to finish.
+  bool jog_continuous_ = false;
+  uint32_t jog_refresh_tick_ = 0;
+  JogMsg jog_ = {0, 0, 0, 0};
+  bool jog_pending_ = false;
+  JogMsg jog_next_ = {0, 0, 0, 0};
+  // Homing.
+  uint8_t homing_axes_ = 0;   // still to home (the current one included)
+  uint8_t homing_axis_ = 0;   // 0: X, 1: Y
+  uint8_t homing_phase_ = 0;
+  uint8_t homing_released_ticks_ = 0;
+  int32_t homing_zero_ = 0;   // the axis's machine zero once the slow approach tripped
+
+  // Outputs and inputs.
+  bool nozzle_down_ = false;
+  uint32_t nozzle_tick_ = 0;     // when the nozzle output last changed
+  bool valve_open_ = false;
+  uint8_t armed_limits_ = 0x0F;
+  uint8_t limit_guard_ = 0;      // pressed switches a motion started away from (not armed)
+  uint8_t fault_detail_ = 0;
+  uint8_t buttons_ = 0;          // debounced
+  uint8_t buttons_raw_ = 0;
+  uint32_t buttons_change_tick_ = 0;
 
   // Safety.
   uint32_t last_rx_tick_ = 0;

@@ -1,0 +1,235 @@
+// The controller's travel moves: MOVE_TO and JOG (relative and continuous with its dead-man),
+// their refusals (not homed, outside the travel, toward a pressed switch), and the control tick
+// of every travel state (HOMING, MOVING, JOGGING): the motion generator (travel_move.cpp) and the
+// two servos, valve closed and nozzle up throughout, the stall and following-error limits, the
+// link watchdog's brake to rest. Homing's own sequence is controller_homing.cpp. One class with
+// the other parts (controller.h), split by concern into files.
+#include "autoseal/core/controller.h"
+#include "autoseal/core/fixed_point.h"
+
+namespace autoseal {
+namespace core {
+
+namespace {
+
+// A continuous jog's direction, its components shifted below 2^10 (the products below stay in
+// 32 bits); the direction barely changes.
+constexpr int32_t kJogDirectionLimit = 1024;
+// A continuous jog before homing runs this far at most (no soft limits yet; the hard limits and
+// the dead-man stop it): 2^21 counts.
+constexpr uint32_t kUnhomedJogRoom = uint32_t{1} << 21;
+// Braking from the jog's speed to rest within this many ticks, so kJogStopMs holds.
+constexpr int32_t kJogBrakeTicks = 80;  // and 20 ms for the carriage to follow the reference
+static_assert(kJogDeadManMs + kJogBrakeTicks < kJogStopMs, "the jog brakes in time");
+// A carriage that has not settled this long after its reference arrived (a servo hunting on a
+// machine it is not tuned for) ends the move anyway: the state must not hang.
+constexpr uint16_t kSettleTicks = 1000;
+
+}  // namespace
+
+int32_t Controller::speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const {
+  if (um_s == 0) return fastest_q8;
+  const uint32_t capped = um_s > 1000000u ? 1000000u : um_s;  // 1 m/s: above any setting
+  const uint64_t q8 = (static_cast<uint64_t>(capped) * units_.um_s_to_q8_q16) >> 16;
+  return q8 > static_cast<uint64_t>(fastest_q8) ? fastest_q8 : max32(1, static_cast<int32_t>(q8));
+}
+
+void Controller::begin_travel(ControllerState state) {
+  if (!in_travel()) {
+    // From rest: the reference starts where the carriage is.
+    travel_.hold(sample_.encoder_x, sample_.encoder_y);
+    servo_x_.reset(sample_.encoder_x);
+    servo_y_.reset(sample_.encoder_y);
+    stall_ticks_x_ = 0;
+    stall_ticks_y_ = 0;
+    stall_counts_x_ = sample_.encoder_x;
+    stall_counts_y_ = sample_.encoder_y;
+    limit_guard_ = sample_.switches;  // a motion away from a pressed switch (check_limits)
+  }
+  travel_stop_ = false;
+  travel_link_lost_ = false;
+  jog_pending_ = false;
+  arrived_ticks_ = 0;
+  enter_state(state);
+}
+
+void Controller::finish_travel() {
+  drive_x_ = 0;
+  drive_y_ = 0;
+  travel_stop_ = false;
+  jog_pending_ = false;
+  enter_state(ControllerState::kIdle);
+}
+
+bool Controller::carriage_settled(int32_t x, int32_t y, int32_t tolerance) const {
+  const int32_t settle_q8 = (config_.settle_speed_counts * 256) >> 2;
+  if (arrived_ticks_ >= kSettleTicks) return true;
+  return !magnitude_exceeds(travel_.x() - x, tolerance) &&
+         !magnitude_exceeds(travel_.y() - y, tolerance) &&
+         !magnitude_exceeds(servo_x_.velocity_q8(), settle_q8) &&
+         !magnitude_exceeds(servo_y_.velocity_q8(), settle_q8);
+}
+
+bool Controller::execute_move_to(const MoveToMsg& m, NakReason* reason) {
+  *reason = NakReason::kBadState;
+  if (state_ != ControllerState::kIdle) return false;
+  *reason = NakReason::kNotHomed;
+  if (!homed()) return false;
+  *reason = NakReason::kOutsideTravel;
+  if (m.x_counts < 0 || m.x_counts > units_.travel_x_counts || m.y_counts < 0 ||
+      m.y_counts > units_.travel_y_counts) {
+    return false;
+  }
+  const int32_t to_x = zero_x_ + m.x_counts;
+  const int32_t to_y = zero_y_ + m.y_counts;
+  if (toward_pressed_switch(to_x - sample_.encoder_x, to_y - sample_.encoder_y)) return false;
+  begin_travel(ControllerState::kMoving);
+  travel_.start(to_x, to_y, speed_q8_from_um_s(m.speed_um_s, units_.travel_speed_q8),
+                config_.accel_q8, config_.min_speed_q8);
+  return true;
+}
+
+bool Controller::jog_target(const JogMsg& m, int32_t from_x, int32_t from_y, int32_t* to_x,
+                            int32_t* to_y, NakReason* reason) const {
+  *reason = NakReason::kOutsideTravel;
+  const int32_t limit = TravelMove::kMaxLengthCounts;
+  int32_t dx = clamp32(m.dx_counts, -limit, limit);
+  int32_t dy = clamp32(m.dy_counts, -limit, limit);
+  if (toward_pressed_switch(dx, dy)) return false;
+  const bool homed_now = homed();
+  if (m.continuous == 0) {
+    *to_x = from_x + dx;
+    *to_y = from_y + dy;
+    if (!homed_now) return true;
+    const int32_t mx = *to_x - zero_x_;
+    const int32_t my = *to_y - zero_y_;
+    return mx >= 0 && mx <= units_.travel_x_counts && my >= 0 && my <= units_.travel_y_counts;
+  }
+  while (magnitude_exceeds(dx, kJogDirectionLimit - 1) || magnitude_exceeds(dy, kJogDirectionLimit - 1)) {
+    dx = div_pow2<1>(dx);
+    dy = div_pow2<1>(dy);
+  }
+  // Room to the soft limit along each moving axis (homed), else a long way.
+  uint32_t room_x = kUnhomedJogRoom;
+  uint32_t room_y = kUnhomedJogRoom;
+  if (homed_now) {
+    const int32_t mx = from_x - zero_x_;
+    const int32_t my = from_y - zero_y_;
+    room_x = static_cast<uint32_t>(max32(0, dx > 0 ? units_.travel_x_counts - mx : mx));
+    room_y = static_cast<uint32_t>(max32(0, dy > 0 ? units_.travel_y_counts - my : my));
+  }
+  const uint32_t ax = magnitude32(dx);
+  const uint32_t ay = magnitude32(dy);
+  // The axis that reaches its limit first: room / |d| smallest (compared cross-multiplied).
+  const bool x_limits = ay == 0 || (ax != 0 && room_x * ay <= room_y * ax);
+  const uint32_t room = x_limits ? room_x : room_y;
+  const uint32_t along = x_limits ? ax : ay;
+  *to_x = from_x + (dx < 0 ? -1 : 1) * static_cast<int32_t>(ax * room / along);
+  *to_y = from_y + (dy < 0 ? -1 : 1) * static_cast<int32_t>(ay * room / along);
+  return true;
+}
+
+bool Controller::execute_jog(const JogMsg& m, NakReason* reason) {
+  *reason = NakReason::kBadState;
+  const bool jogging = state_ == ControllerState::kJogging;
+  if (state_ != ControllerState::kIdle && !jogging) return false;
+  if (m.dx_counts == 0 && m.dy_counts == 0) {
+    if (jogging) {
+      travel_stop_ = true;
+      jog_pending_ = false;
+    }
+    return true;
+  }
+  // Speed 0: the fastest allowed now (the travel speed, or the unhomed jog's).
+  const int32_t fastest = homed() ? units_.travel_speed_q8 : units_.jog_unhomed_q8;
+  const int32_t requested = speed_q8_from_um_s(m.speed_um_s, ControllerParamRange::cruise_speed_q8_max);
+  *reason = NakReason::kNotHomed;
+  if (m.speed_um_s != 0 && requested > fastest) {
+    if (!homed()) return false;
+  }
+  const int32_t from_x = jogging ? travel_.x() : sample_.encoder_x;
+  const int32_t from_y = jogging ? travel_.y() : sample_.encoder_y;
+  int32_t to_x = 0;
+  int32_t to_y = 0;
+  if (!jog_target(m, from_x, from_y, &to_x, &to_y, reason)) return false;
+  if (jogging) {
+    if (m.continuous != 0 && jog_continuous_ && !travel_stop_ && m.dx_counts == jog_.dx_counts &&
+        m.dy_counts == jog_.dy_counts && m.speed_um_s == jog_.speed_um_s) {
+      jog_refresh_tick_ = tick_;  // the dead-man's refresh
+      return true;
+    }
+    // Another jog: brake to rest first, then start it from there (run_travel).
+    travel_stop_ = true;
+    jog_pending_ = true;
+    jog_next_ = m;
+    return true;
+  }
+  begin_travel(ControllerState::kJogging);
+  int32_t speed = requested > fastest || m.speed_um_s == 0 ? fastest : requested;
+  if (m.continuous != 0) speed = min32(speed, config_.accel_q8 * kJogBrakeTicks);
+  travel_.start(to_x, to_y, speed, config_.accel_q8, config_.min_speed_q8);
+  jog_ = m;
+  jog_continuous_ = m.continuous != 0;
+  jog_refresh_tick_ = tick_;
+  return true;
+}
+
+void Controller::start_travel_axis(uint8_t axis, int32_t target, int32_t speed_q8) {
+  travel_.start(axis == 0 ? target : travel_.x(), axis == 0 ? travel_.y() : target, speed_q8,
+                config_.accel_q8, config_.min_speed_q8);
+  travel_stop_ = false;
+  arrived_ticks_ = 0;
+}
+
+ActuatorCommand Controller::run_travel() {
+  if (!travel_stop_ && tick_ - last_rx_tick_ >= link_timeout_ticks_) {
+    // The host is gone: brake to rest, then IDLE (a homing is abandoned, its axes not homed).
+    travel_stop_ = true;
+    travel_link_lost_ = true;
+    jog_pending_ = false;
+  }
+  if (state_ == ControllerState::kJogging && jog_continuous_ && !travel_stop_ &&
+      tick_ - jog_refresh_tick_ >= kJogDeadManMs) {
+    travel_stop_ = true;  // the dead-man: no refresh for kJogDeadManMs
+  }
+  // The nozzle is up in every travel state; nothing moves until it has settled.
+  if (nozzle_settled()) travel_.tick(travel_stop_);
+  if (!travel_.arrived()) {
+    arrived_ticks_ = 0;
+  } else if (arrived_ticks_ < kSettleTicks) {
+    ++arrived_ticks_;
+  }
+
+  const int32_t x = sample_.encoder_x;
+  const int32_t y = sample_.encoder_y;
+  drive_x_ = servo_x_.update(travel_.error_x_q8(x), travel_.velocity_x_q8(), x, config_);
+  drive_y_ = servo_y_.update(travel_.error_y_q8(y), travel_.velocity_y_q8(), y, config_);
+  if (state_ == ControllerState::kHoming) {
+    homing_tick();  // its own stall and following-error handling during the seeks
+  } else if (check_servo_limits(x, y)) {
+    const bool braked = travel_stop_ && !travel_.moving();
+    if (travel_link_lost_ && braked) {
+      finish_travel();
+    } else if (state_ == ControllerState::kMoving) {
+      if (braked || (travel_.arrived() && carriage_settled(x, y, config_.tolerance_counts >> 1))) {
+        finish_travel();
+      }
+    } else if (braked && jog_pending_) {
+      const JogMsg next = jog_next_;
+      NakReason reason = NakReason::kBadState;
+      finish_travel();
+      if (!execute_jog(next, &reason)) finish_travel();
+    } else if (braked || (!jog_continuous_ && travel_.arrived() &&
+                          carriage_settled(x, y, config_.tolerance_counts))) {
+      finish_travel();
+    }
+  }
+  if (!in_travel()) {
+    drive_x_ = 0;
+    drive_y_ = 0;
+  }
+  return output(false);
+}
+
+}  // namespace core
+}  // namespace autoseal
