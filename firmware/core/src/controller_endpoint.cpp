@@ -343,15 +343,15 @@ StatusMsg Controller::status() const {
   s.machine_y_counts = machine_y_counts();
   s.fault_detail = fault_detail_;
   uint8_t inputs = static_cast<uint8_t>(sample_.switches & 0x0F);
-  if ((buttons_ & kButtonCycleStart) != 0) inputs |= kInputCycleStart;
-  if ((buttons_ & kButtonFeedHold) != 0) inputs |= kInputFeedHold;
-  if ((buttons_ & kButtonAbort) != 0) inputs |= kInputAbort;
-  if (sample_.estop) inputs |= kInputEstop;
+  if ((buttons_ & kButtonCycleStart) != 0) inputs = static_cast<uint8_t>(inputs | kInputCycleStart);
+  if ((buttons_ & kButtonFeedHold) != 0) inputs = static_cast<uint8_t>(inputs | kInputFeedHold);
+  if ((buttons_ & kButtonAbort) != 0) inputs = static_cast<uint8_t>(inputs | kInputAbort);
+  if (sample_.estop) inputs = static_cast<uint8_t>(inputs | kInputEstop);
   s.inputs = inputs;
   uint8_t flags = 0;
-  if (homed()) flags |= kFlagHomed;
-  if (valve_open_) flags |= kFlagValveOpen;
-  if (nozzle_down_) flags |= kFlagNozzleDown;
+  if (homed()) flags = static_cast<uint8_t>(flags | kFlagHomed);
+  if (valve_open_) flags = static_cast<uint8_t>(flags | kFlagValveOpen);
+  if (nozzle_down_) flags = static_cast<uint8_t>(flags | kFlagNozzleDown);
   s.flags = flags;  // the settings' flags: controller_settings.cpp
   s.settings_origin = settings_origin_;
   s.job_end = job_end_;

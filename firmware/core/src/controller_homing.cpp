@@ -85,7 +85,7 @@ void Controller::homing_tick() {
     return;
   }
   if (travel_link_lost_) {
-    if (!travel_.moving()) finish_travel();
+    if (!travel_.moving() && carriage_settled(x, y, INT32_MAX)) finish_travel();
     return;
   }
   const LimitSwitchId min_switch = homing_axis_ == 0 ? LimitSwitchId::kXMin : LimitSwitchId::kYMin;

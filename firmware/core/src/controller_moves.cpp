@@ -194,7 +194,7 @@ ActuatorCommand Controller::run_travel() {
   }
   // The nozzle is up in every travel state; nothing moves until it has settled.
   if (nozzle_settled()) travel_.tick(travel_stop_);
-  if (!travel_.arrived()) {
+  if (travel_.moving() || !(travel_.arrived() || travel_stop_)) {
     arrived_ticks_ = 0;
   } else if (arrived_ticks_ < kSettleTicks) {
     ++arrived_ticks_;
@@ -207,7 +207,8 @@ ActuatorCommand Controller::run_travel() {
   if (state_ == ControllerState::kHoming) {
     homing_tick();  // its own stall and following-error handling during the seeks
   } else if (check_servo_limits(x, y)) {
-    const bool braked = travel_stop_ && !travel_.moving();
+    // Braked to rest, and the carriage with it (at any distance from the reference).
+    const bool braked = travel_stop_ && !travel_.moving() && carriage_settled(x, y, INT32_MAX);
     if (travel_link_lost_ && braked) {
       finish_travel();
     } else if (state_ == ControllerState::kMoving) {

@@ -15,12 +15,11 @@ namespace {
 
 // The limit switches a motion with these signs drives toward.
 uint8_t toward_mask(int32_t vx, int32_t vy) {
-  uint8_t m = 0;
-  if (vx < 0) m |= limit_switch_bit(LimitSwitchId::kXMin);
-  if (vx > 0) m |= limit_switch_bit(LimitSwitchId::kXMax);
-  if (vy < 0) m |= limit_switch_bit(LimitSwitchId::kYMin);
-  if (vy > 0) m |= limit_switch_bit(LimitSwitchId::kYMax);
-  return m;
+  const uint8_t x = vx < 0 ? limit_switch_bit(LimitSwitchId::kXMin)
+                           : (vx > 0 ? limit_switch_bit(LimitSwitchId::kXMax) : uint8_t{0});
+  const uint8_t y = vy < 0 ? limit_switch_bit(LimitSwitchId::kYMin)
+                           : (vy > 0 ? limit_switch_bit(LimitSwitchId::kYMax) : uint8_t{0});
+  return static_cast<uint8_t>(x | y);
 }
 
 uint8_t lowest_switch(uint8_t bits) {

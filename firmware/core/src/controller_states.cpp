@@ -196,6 +196,7 @@ void Controller::enter_state(ControllerState state) {
     state_ = state;
     status_pending_ = true;
   }
+  if (!in_job()) set_nozzle(false);  // down only in a job
 }
 
 void Controller::enter_fault(FaultCode fault, InternalFault internal, uint8_t detail) {

@@ -70,8 +70,8 @@ void TravelMove::start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t acc
     }
     const uint32_t ratio = (m_small << 15) / m_big;  // <= 2^15
     minor_ratio_q15_ = static_cast<int32_t>(ratio);
-    const uint32_t hypot_q15 = isqrt32((1u << 30) + ratio * ratio);  // 2^15 .. 2^15 * sqrt 2
-    cos_q15 = static_cast<int32_t>((1u << 30) / hypot_q15);
+    const uint32_t hypot_q15 = isqrt32((uint32_t{1} << 30) + ratio * ratio);  // 2^15 .. 2^15 * sqrt 2
+    cos_q15 = static_cast<int32_t>((uint32_t{1} << 30) / hypot_q15);
   }
   max_speed_q8_ = max32(1, (speed_q8 * cos_q15) >> 15);
   accel_q8_ = max32(1, (accel_q8 * cos_q15) >> 15);

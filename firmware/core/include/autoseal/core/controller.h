@@ -77,17 +77,17 @@ constexpr int32_t mm_s_to_q8(const ControllerConfig& c, uint32_t mm_s) {
 }
 constexpr MachineUnits machine_units(const ControllerConfig& c) {
   return MachineUnits{
-      um_to_counts(c, 1000u * c.travel_x_mm),
-      um_to_counts(c, 1000u * c.travel_y_mm),
-      um_to_counts(c, 1000u * c.travel_x_mm) / static_cast<int32_t>(c.counts_per_step()),
-      um_to_counts(c, 1000u * c.travel_y_mm) / static_cast<int32_t>(c.counts_per_step()),
+      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u),
+      um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u),
+      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u) / static_cast<int32_t>(c.counts_per_step()),
+      um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u) / static_cast<int32_t>(c.counts_per_step()),
       mm_s_to_q8(c, c.travel_speed_mm_s),
       mm_s_to_q8(c, c.jog_unhomed_mm_s),
       mm_s_to_q8(c, c.homing_seek_mm_s),
       mm_s_to_q8(c, c.homing_feed_mm_s),
       um_to_counts(c, c.homing_backoff_um),
       um_to_counts(c, c.homing_pulloff_um),
-      um_to_counts(c, 1000u * c.homing_margin_mm),
+      um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u),
       (static_cast<uint64_t>(c.counts_per_rev) << 24) / (static_cast<uint64_t>(c.lead_um) * 1000u)};
 }
 
@@ -311,7 +311,7 @@ class Controller {
   TravelMove travel_;
   bool travel_stop_ = false;       // braking to rest; the move ends there
   bool travel_link_lost_ = false;  // that brake is for the link watchdog: IDLE at rest
-  uint16_t arrived_ticks_ = 0;     // since the reference arrived: the carriage's settling time
+  uint16_t arrived_ticks_ = 0;     // since the reference came to rest: the carriage's settling
   // The jog: continuous, its last refresh, and the JOG that waits for the brake to finish.
   bool jog_continuous_ = false;
   uint32_t jog_refresh_tick_ = 0;
