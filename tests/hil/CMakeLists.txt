@@ -1,5 +1,15 @@
 # tests/hil: the real firmware image (built here with the same toolchain file and flags as the
 # `firmware` preset) running in simavr against the plant model. Needs sim/avr (simavr + libelf).
+
+# docs/wiring.md's pin map against the board's pins.h (text only: no simavr needed).
+add_executable(wiring_doc_tests wiring_doc_test.cpp)
+target_link_libraries(wiring_doc_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(wiring_doc_tests PRIVATE
+  AUTOSEAL_PINS_H="${PROJECT_SOURCE_DIR}/firmware/boards/mega2560/pins.h"
+  AUTOSEAL_WIRING_DOC="${PROJECT_SOURCE_DIR}/docs/wiring.md")
+autoseal_warnings(wiring_doc_tests)
+gtest_discover_tests(wiring_doc_tests)
+
 if(NOT TARGET autoseal_avr_machine)
   message(STATUS "tests/hil skipped: no autoseal_avr_machine (simavr or libelf missing)")
   return()
@@ -18,7 +28,7 @@ ExternalProject_Add(sealfw_image
   BUILD_BYPRODUCTS ${SEALFW_ELF})
 
 
-add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp)
+add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp board_hil_test.cpp)
 target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_test_host GTest::gtest_main)
 target_compile_definitions(hil_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_tests sealfw_image)

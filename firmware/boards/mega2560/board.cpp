@@ -85,6 +85,31 @@ static_assert(kMotorYEnable.port == 'H' && kMotorYEnable.bit == 4, "ENB must be 
 static_assert(kEncoderXA.port == 'E' && kEncoderXB.port == 'E', "X encoder on INT4/INT5");
 static_assert(kEncoderYA.port == 'D' && kEncoderYB.port == 'D', "Y encoder on INT2/INT3");
 static_assert(kEmergencyStop.port == 'D' && kEmergencyStop.bit == 0, "e-stop on INT0 (PD0)");
+static_assert(kNozzleDown.port == 'A', "set_nozzle's sbi/cbi on PORTA cannot undo an ISR's cut");
+// PINB read once gives limit_switch_bit()s and (inverted) the kButton* bits.
+constexpr bool limit_on_pcint0(const Pin& pin, LimitSwitchId id) {
+  return pin.port == 'B' && mask(pin) == limit_switch_bit(id);
+}
+static_assert(limit_on_pcint0(kLimitXMin, LimitSwitchId::kXMin) &&
+                  limit_on_pcint0(kLimitXMax, LimitSwitchId::kXMax) &&
+                  limit_on_pcint0(kLimitYMin, LimitSwitchId::kYMin) &&
+                  limit_on_pcint0(kLimitYMax, LimitSwitchId::kYMax),
+              "limit switches on PB0..PB3 (PCINT0..3) in LimitSwitchId order");
+static_assert(kLimitMaskPortB == (mask(kLimitXMin) | mask(kLimitXMax) | mask(kLimitYMin) |
+                                  mask(kLimitYMax)),
+              "kLimitMaskPortB is the four switches");
+constexpr bool button_on_portb(const Pin& pin, uint8_t button_bit) {
+  return pin.port == 'B' && (mask(pin) >> kButtonShiftPortB) == button_bit;
+}
+static_assert(button_on_portb(kButtonCycleStartPin, core::kButtonCycleStart) &&
+                  button_on_portb(kButtonFeedHoldPin, core::kButtonFeedHold) &&
+                  button_on_portb(kButtonAbortPin, core::kButtonAbort),
+              "buttons on PB4..PB6 in kButton* order");
+static_assert(kButtonMaskPortB == (mask(kButtonCycleStartPin) | mask(kButtonFeedHoldPin) |
+                                   mask(kButtonAbortPin)),
+              "kButtonMaskPortB is the three buttons");
+static_assert(kStatusLed.port == 'B' && (mask(kStatusLed) & (kLimitMaskPortB | kButtonMaskPortB)) == 0,
+              "the LED shares PORTB with the inputs, on its own bit");
 
 // The ISRs count in 16 bits (cheap to save and add); the main loop widens them to 32 bits. It
 // reads far more often than 32768 edges can pass (a few seconds at full speed), so no wrap is lost.
@@ -100,6 +125,34 @@ volatile uint8_t g_tick_pending;
 volatile uint16_t g_missed_ticks;
 volatile uint16_t g_serial_rx_overruns;      // UART data overrun (DOR) or RX ring full
 volatile uint16_t g_serial_rx_frame_errors;  // UART frame error (FE): bad stop bit
+// Hard limits. g_limit_cut: the armed switches the drive points toward (set_drive keeps it); the
+// pin-change interrupt cuts both motors when one of them reads pressed, clears it and adds the
+// switch to g_limit_trips, which take_limit_trips() hands to the core, and to g_limit_held: the
+// tripped switches set_drive() drives toward no more until a command no longer points toward
+// them (bounce cannot turn the motors back on before the core has seen the trip).
+volatile uint8_t g_limit_cut;
+volatile uint8_t g_limit_trips;
+volatile uint8_t g_limit_held;
+uint8_t g_limits_armed = kLimitMaskPortB;  // main loop only; every switch until the core says
+
+// Both H-bridge channels off: PWM outputs disconnected, enables and direction pins low. For the
+// interrupts (e-stop, limit switches), so always inlined: a call would save more registers.
+__attribute__((always_inline)) inline void cut_both_motors() {
+  TCCR4A = static_cast<uint8_t>(TCCR4A & ~(_BV(COM4A1) | _BV(COM4B1)));
+  PORTH = static_cast<uint8_t>(PORTH & ~(mask(kMotorXEnable) | mask(kMotorYEnable)));
+  PORTA = static_cast<uint8_t>(PORTA & ~(mask(kMotorXIn1) | mask(kMotorXIn2) | mask(kMotorYIn3) |
+                                         mask(kMotorYIn4)));
+}
+
+// The switches a drive command points toward: +X at X-max, -X at X-min, and so on.
+inline uint8_t limits_toward(int16_t x, int16_t y) {
+  uint8_t toward = 0;
+  if (x > 0) toward = static_cast<uint8_t>(toward | limit_switch_bit(LimitSwitchId::kXMax));
+  if (x < 0) toward = static_cast<uint8_t>(toward | limit_switch_bit(LimitSwitchId::kXMin));
+  if (y > 0) toward = static_cast<uint8_t>(toward | limit_switch_bit(LimitSwitchId::kYMax));
+  if (y < 0) toward = static_cast<uint8_t>(toward | limit_switch_bit(LimitSwitchId::kYMin));
+  return toward;
+}
 
 }  // namespace
 
@@ -176,10 +229,21 @@ ISR(INT2_vect, ISR_ALIASOF(INT3_vect));
 // control period, and set_drive() keeps the motors off while the input stays low.
 ISR(INT0_vect) {
   if ((PIN_PORT(kEmergencyStop)::in() & mask(kEmergencyStop)) == 0) {
-    TCCR4A = static_cast<uint8_t>(TCCR4A & ~(_BV(COM4A1) | _BV(COM4B1)));
-    PORTH = static_cast<uint8_t>(PORTH & ~(mask(kMotorXEnable) | mask(kMotorYEnable)));
-    PORTA = static_cast<uint8_t>(PORTA & ~(mask(kMotorXIn1) | mask(kMotorXIn2) | mask(kMotorYIn3) |
-                                           mask(kMotorYIn4)));
+    cut_both_motors();
+  }
+}
+
+// Safety too: an armed limit switch that opens (reads high: pressed, or its wire broke) while its
+// axis drives toward it cuts both H-bridge channels at once, as the e-stop does. A press while the
+// axis stands still or moves away changes nothing here (the core sees it in limit_switches()).
+// Bounce interrupts again on every edge; only the first high reading finds a switch in g_limit_cut.
+ISR(PCINT0_vect) {
+  const uint8_t hit = static_cast<uint8_t>(PINB & g_limit_cut);
+  if (hit != 0) {
+    cut_both_motors();
+    g_limit_cut = 0;
+    g_limit_trips = static_cast<uint8_t>(g_limit_trips | hit);
+    g_limit_held = static_cast<uint8_t>(g_limit_held | hit);
   }
 }
 
@@ -194,7 +258,15 @@ void Board::init() {
       mask(kMotorXIn1) | mask(kMotorXIn2) | mask(kMotorYIn3) | mask(kMotorYIn4)));
   make_output_low<PIN_PORT(kValve)>(mask(kValve));
   make_output_low<PIN_PORT(kStatusLed)>(mask(kStatusLed));
+  make_output_low<PIN_PORT(kNozzleDown)>(mask(kNozzleDown));  // nozzle up
   write<PIN_PORT(kEmergencyStop)>(mask(kEmergencyStop), true);  // input with pull-up
+
+  // Limit switches and buttons: inputs with pull-ups; pin-change interrupts on the switches only
+  // (the buttons are polled and debounced by the core).
+  write<PIN_PORT(kLimitXMin)>(static_cast<uint8_t>(kLimitMaskPortB | kButtonMaskPortB), true);
+  PCMSK0 = kLimitMaskPortB;
+  PCIFR = _BV(PCIF0);
+  PCICR = _BV(PCIE0);
 
   // Encoders: inputs with pull-ups (open-collector encoders), any-edge interrupts INT2..INT5.
   write<PIN_PORT(kEncoderXA)>(static_cast<uint8_t>(mask(kEncoderXA) | mask(kEncoderXB)), true);
@@ -327,12 +399,26 @@ void drive_axis(int16_t drive, uint8_t forward_bit, uint8_t reverse_bit, volatil
 
 void Board::set_drive(int16_t x, int16_t y) {
   // While the e-stop is pressed nothing turns a motor on, even a control period that sampled the
-  // input just before the press. Atomic against the e-stop interrupt, so its cut cannot be undone
-  // by a read-modify-write of TCCR4A or PORTH half way through.
+  // input just before the press. Nor toward an armed limit switch that reads pressed (it counts
+  // as tripped, as if its interrupt had come just after this call) or that tripped since the
+  // last command that did not point toward it (a bouncing contact reads closed now and then):
+  // both motors stay off. Atomic against both interrupts, so their cut cannot be undone by a
+  // read-modify-write of TCCR4A or PORTH half way through, and g_limit_cut always matches the
+  // drive that is on.
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-    if (estop_asserted()) {
+    const uint8_t cut = static_cast<uint8_t>(g_limits_armed & limits_toward(x, y));
+    const uint8_t pressed = static_cast<uint8_t>(PINB & cut);
+    if (pressed != 0) {
+      g_limit_trips = static_cast<uint8_t>(g_limit_trips | pressed);
+    }
+    const uint8_t held = static_cast<uint8_t>((g_limit_held | pressed) & cut);
+    g_limit_held = held;
+    if (held != 0 || estop_asserted()) {
       x = 0;
       y = 0;
+      g_limit_cut = 0;
+    } else {
+      g_limit_cut = cut;
     }
     drive_axis(x, mask(kMotorXIn1), mask(kMotorXIn2), OCR4A, _BV(COM4A1), mask(kMotorXEnable));
     drive_axis(y, mask(kMotorYIn3), mask(kMotorYIn4), OCR4B, _BV(COM4B1), mask(kMotorYEnable));
@@ -341,11 +427,29 @@ void Board::set_drive(int16_t x, int16_t y) {
 
 void Board::set_valve(bool open) { write<PIN_PORT(kValve)>(mask(kValve), open); }
 
-uint8_t Board::limit_switches() { return 0; }
-uint8_t Board::take_limit_trips() { return 0; }
-uint8_t Board::buttons() { return 0; }
-void Board::set_nozzle(bool) {}
-void Board::arm_limits(uint8_t) {}
+uint8_t Board::limit_switches() { return static_cast<uint8_t>(PINB & kLimitMaskPortB); }
+
+uint8_t Board::take_limit_trips() {
+  uint8_t trips;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    trips = g_limit_trips;
+    g_limit_trips = 0;
+  }
+  return trips;
+}
+
+uint8_t Board::buttons() {
+  return static_cast<uint8_t>(static_cast<uint8_t>(~PINB & kButtonMaskPortB) >> kButtonShiftPortB);
+}
+
+void Board::set_nozzle(bool down) { write<PIN_PORT(kNozzleDown)>(mask(kNozzleDown), down); }
+
+// A disarmed switch stops cutting at once; a newly armed one cuts from the next set_drive(),
+// which the control tick calls right after this (it computes the cut from the drive it sets).
+void Board::arm_limits(uint8_t switches) {
+  g_limits_armed = static_cast<uint8_t>(switches & kLimitMaskPortB);
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { g_limit_cut = static_cast<uint8_t>(g_limit_cut & switches); }
+}
 
 bool Board::eeprom_ready() { return eeprom_is_ready(); }
 uint8_t Board::eeprom_read(uint16_t address) {

@@ -1,6 +1,8 @@
 // The ATmega2560 board behind the core's board seam (firmware/core/.../board.h): UART0 with
 // interrupt-fed rings, Timer4 PWM to the H-bridge, x4 encoder decoding on INT2..INT5, the 1 kHz
-// control tick on Timer1, the valve, the e-stop, the status LED and the AVR watchdog.
+// control tick on Timer1, the valve and the nozzle lift, the e-stop, the four limit switches
+// (pin-change interrupts that cut the motors, as the e-stop's does), the operator buttons, the
+// status LED, the EEPROM and the AVR watchdog.
 #ifndef AUTOSEAL_BOARDS_MEGA2560_BOARD_H
 #define AUTOSEAL_BOARDS_MEGA2560_BOARD_H
 

@@ -34,6 +34,28 @@ constexpr Pin kValve = {'A', 4, 26};      // dispense valve driver input: high =
 // On INT0 so its interrupt cuts both motors at once, whatever the main loop is doing.
 constexpr Pin kEmergencyStop = {'D', 0, 21};
 constexpr Pin kStatusLed = {'B', 7, 13};  // the Mega's on-board LED
+// Nozzle-lift actuator driver input: high = nozzle down (on the bead). Low, and floating while the
+// MCU is in reset (a pull-down on the driver input, docs/wiring.md), = up: the spring lifts it.
+constexpr Pin kNozzleDown = {'A', 5, 27};
+
+// Limit switches, normally closed to GND, internal pull-up: closed (not pressed) reads low; pressed
+// opens the contact and the pull-up reads high, and so does a broken wire (fail safe). PB0..PB3 are
+// PCINT0..PCINT3: any change interrupts (PCINT0_vect), so a press cuts both motors in the
+// interrupt. Bit n of PINB is LimitSwitchId n (messages.h), so one read gives limit_switch_bit()s.
+// (D50..D53 are also the SPI/ICSP pins; the firmware does not use SPI.)
+constexpr Pin kLimitXMin = {'B', 0, 53};  // PCINT0; also the X home switch
+constexpr Pin kLimitXMax = {'B', 1, 52};  // PCINT1
+constexpr Pin kLimitYMin = {'B', 2, 51};  // PCINT2; also the Y home switch
+constexpr Pin kLimitYMax = {'B', 3, 50};  // PCINT3
+constexpr uint8_t kLimitMaskPortB = 0x0F;  // the four switches' bits in PINB / PCMSK0
+
+// Operator buttons, normally open to GND, internal pull-up: pressed reads low. Polled every control
+// period (no interrupt; the core debounces). Bit 4 + n of PINB is kButton* bit n (core/board.h).
+constexpr Pin kButtonCycleStartPin = {'B', 4, 10};  // cycle start / resume
+constexpr Pin kButtonFeedHoldPin = {'B', 5, 11};
+constexpr Pin kButtonAbortPin = {'B', 6, 12};
+constexpr uint8_t kButtonShiftPortB = 4;
+constexpr uint8_t kButtonMaskPortB = 0x70;
 
 constexpr uint32_t kCpuHz = 16000000UL;
 constexpr uint32_t kPwmHz = 25000;  // above hearing

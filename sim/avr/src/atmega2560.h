@@ -1,6 +1,7 @@
 // What the parts of AvrMachine share about the simulated ATmega2560: the data-space addresses of
 // the registers the harness reads, the encoder interrupts' vector numbers, the simavr handles of
-// the wired pins (AvrMachine::Irqs) and drive_input(), which drives an input pin from outside.
+// the wired pins (AvrMachine::Irqs: e-stop, encoders, limit switches, buttons) and drive_input(),
+// which drives an input pin from outside.
 // Private to sim/avr/src; not the firmware's own register definitions (avr-libc has those).
 #pragma once
 
@@ -29,6 +30,7 @@ inline constexpr uint32_t kCpuHz = pins::kCpuHz;
 // Data-space addresses of the registers the harness reads (ATmega2560 datasheet, register
 // summary; the same numbers as avr-libc's iomxx0_1.h).
 inline constexpr uint16_t kPortA = 0x22;
+inline constexpr uint16_t kPinB = 0x23;
 inline constexpr uint16_t kTccr4a = 0xA0;
 inline constexpr uint16_t kIcr4 = 0xA6;
 inline constexpr uint16_t kOcr4a = 0xA8;
@@ -48,6 +50,11 @@ inline constexpr int kSregI = 7;
 struct AvrMachine::Irqs {
   avr_irq_t* uart_in = nullptr;
   avr_irq_t* estop = nullptr;
+  avr_irq_t* limit[4] = {};   // LimitSwitch order (pins.h: PB0..PB3)
+  pins::Pin limit_pin[4] = {};
+  int8_t limit_level[4] = {-1, -1, -1, -1};  // the level last driven; -1: not yet
+  avr_irq_t* button[3] = {};  // kButton* bit order (pins.h: PB4..PB6)
+  pins::Pin button_pin[3] = {};
   avr_irq_t* encoder[2][2] = {};  // [axis][A, B]
   pins::Pin encoder_pin[2][2] = {};
   // The levels the harness drives on input pins, per port. simavr re-derives an input pin from

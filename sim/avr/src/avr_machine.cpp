@@ -97,7 +97,21 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
   irqs_->encoder_pin[0][1] = pins::kEncoderXB;
   irqs_->encoder_pin[1][0] = pins::kEncoderYA;
   irqs_->encoder_pin[1][1] = pins::kEncoderYB;
+  const pins::Pin limits[kLimitSwitchCount] = {pins::kLimitXMin, pins::kLimitXMax,
+                                               pins::kLimitYMin, pins::kLimitYMax};
+  for (int i = 0; i < kLimitSwitchCount; ++i) {
+    irqs_->limit_pin[i] = limits[i];
+    irqs_->limit[i] = pin_irq(limits[i]);
+  }
+  const pins::Pin buttons[3] = {pins::kButtonCycleStartPin, pins::kButtonFeedHoldPin,
+                                pins::kButtonAbortPin};
+  for (int i = 0; i < 3; ++i) {
+    irqs_->button_pin[i] = buttons[i];
+    irqs_->button[i] = pin_irq(buttons[i]);
+  }
   set_estop(false);
+  set_buttons(0);
+  drive_switches();
   for (int axis = 0; axis < 2; ++axis) {
     emitted_count_[axis] = plant_.encoder_count(static_cast<Axis>(axis));
     const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];
@@ -147,6 +161,14 @@ void AvrMachine::after_reset() {
     drive_input(avr_, *irqs_, irq, pin, level);
   };
   redrive(irqs_->estop, pins::kEmergencyStop, estop_asserted_ ? 0 : 1);
+  for (int i = 0; i < kLimitSwitchCount; ++i) {
+    const uint32_t level = plant_.limit_input(static_cast<LimitSwitch>(i)) ? 1 : 0;
+    irqs_->limit_level[i] = static_cast<int8_t>(level);
+    redrive(irqs_->limit[i], irqs_->limit_pin[i], level);
+  }
+  for (int i = 0; i < 3; ++i) {
+    redrive(irqs_->button[i], irqs_->button_pin[i], ((buttons_ >> i) & 1u) ? 0 : 1);
+  }
   for (int axis = 0; axis < 2; ++axis) {
     const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];
     redrive(irqs_->encoder[axis][0], irqs_->encoder_pin[axis][0], (state >> 1) & 1u);
@@ -231,6 +253,7 @@ void AvrMachine::advance_cycles(uint64_t cycles) {
     if (avr_->cycle < plant_cycle_) plant_cycle_ = avr_->cycle;
     plant_.advance(static_cast<double>(avr_->cycle - plant_cycle_) / kCpuHz);
     plant_cycle_ = avr_->cycle;
+    drive_switches();
     drive_encoders();
   }
 }

@@ -1,7 +1,9 @@
 // The pins between the image and the plant, by firmware/boards/mega2560/pins.h: input pins driven
-// from outside (e-stop, encoder channels), the H-bridge's direction pins and Timer 4 PWM read
-// back as a signed drive per axis, the valve output, and the plant's encoder counts emitted as
-// quadrature edges. Not the time loop (avr_machine.cpp) and not the plant's physics (sim/plant).
+// from outside (e-stop, encoder channels, the four limit switches from the plant's switch model
+// with its bounce and faults, the operator buttons), the H-bridge's direction pins and Timer 4
+// PWM read back as a signed drive per axis, the valve and nozzle outputs, and the plant's encoder
+// counts emitted as quadrature edges. Not the time loop (avr_machine.cpp) and not the plant's
+// physics (sim/plant).
 #include <algorithm>
 
 #include "atmega2560.h"
@@ -42,6 +44,43 @@ void AvrMachine::set_estop(bool asserted) {
 
 bool AvrMachine::valve_open() const {
   return (data(kPortA) & (1u << pins::kValve.bit)) != 0;
+}
+
+bool AvrMachine::nozzle_down() const {
+  return (data(kPortA) & (1u << pins::kNozzleDown.bit)) != 0;
+}
+
+void AvrMachine::set_buttons(uint8_t pressed) {
+  buttons_ = static_cast<uint8_t>(pressed & 0x07);
+  for (int i = 0; i < 3; ++i) {
+    // Normally open to GND: a pressed button pulls its pin low.
+    drive_input(avr_, *irqs_, irqs_->button[i], irqs_->button_pin[i], ((buttons_ >> i) & 1u) ? 0 : 1);
+  }
+}
+
+uint8_t AvrMachine::limit_pins() const {
+  uint8_t high = 0;
+  for (int i = 0; i < kLimitSwitchCount; ++i) {
+    if (data(kPinB) & (1u << irqs_->limit_pin[i].bit)) high = static_cast<uint8_t>(high | 1u << i);
+  }
+  return high;
+}
+
+uint8_t AvrMachine::button_pins_low() const {
+  uint8_t low = 0;
+  for (int i = 0; i < 3; ++i) {
+    if ((data(kPinB) & (1u << irqs_->button_pin[i].bit)) == 0) low = static_cast<uint8_t>(low | 1u << i);
+  }
+  return low;
+}
+
+void AvrMachine::drive_switches() {
+  for (int i = 0; i < kLimitSwitchCount; ++i) {
+    const int8_t level = plant_.limit_input(static_cast<LimitSwitch>(i)) ? 1 : 0;
+    if (level == irqs_->limit_level[i]) continue;
+    irqs_->limit_level[i] = level;
+    drive_input(avr_, *irqs_, irqs_->limit[i], irqs_->limit_pin[i], static_cast<uint32_t>(level));
+  }
 }
 
 void AvrMachine::read_outputs() {

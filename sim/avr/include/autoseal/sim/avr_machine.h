@@ -1,7 +1,7 @@
 // The real firmware image (sealfw.elf) running in simavr on a simulated ATmega2560, wired to the
 // same plant model as sealsim by the pin map of firmware/boards/mega2560/pins.h: PWM duty and
-// direction pins in, quadrature edges out, e-stop in, valve out, UART0 bridged to byte queues at
-// the emulated baud rate. The hardware-in-the-loop counterpart of SimMachine, with the same calls.
+// direction pins in, quadrature edges out, e-stop, limit switches (the plant's) and operator
+// buttons in, valve and nozzle out, UART0 bridged to byte queues at the emulated baud rate. The hardware-in-the-loop counterpart of SimMachine, with the same calls.
 #pragma once
 
 #include <cstdint>
@@ -67,6 +67,11 @@ class AvrMachine {
   std::vector<uint8_t> host_read();
 
   void set_estop(bool asserted);
+  // The operator buttons held pressed now: core::kButton* bits (cycle start, feed hold, abort);
+  // each pressed one pulls its pin low until a call releases it. The limit switches' pins follow
+  // the plant (Plant::limit_input, bounce and faults included) by themselves.
+  void set_buttons(uint8_t pressed);
+  uint8_t buttons() const { return buttons_; }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
 
   // A hung main loop: the CPU jumps into the C runtime's final endless loop with interrupts on.
@@ -83,6 +88,12 @@ class AvrMachine {
   int drive_x() const { return drive_[0]; }
   int drive_y() const { return drive_[1]; }
   bool valve_open() const;
+  bool nozzle_down() const;  // the nozzle-lift output (high = down)
+  // What the image reads on its input pins now (its PINB): the limit switches that read high
+  // (pressed or wire broken), as limit_switch_bit()s, and the buttons that read low (pressed), as
+  // kButton* bits.
+  uint8_t limit_pins() const;
+  uint8_t button_pins_low() const;
   bool booted() const;  // the image has run its start-up and set the probe's magic
   uint32_t boots() const { return boots_; }  // MCU starts seen, watchdog resets included
   // Cycle of the last byte the UART sent (0: none yet).
@@ -101,6 +112,7 @@ class AvrMachine {
   void read_outputs();
   void after_reset();
   void drive_encoders();
+  void drive_switches();
   void feed_uart();
   void poll_probe();
   void time_control_pass();
@@ -123,6 +135,7 @@ class AvrMachine {
   uint64_t last_uart_out_cycle_ = 0;
   uint64_t plant_cycle_ = 0;  // CPU cycle up to which the plant has been advanced
   bool estop_asserted_ = false;
+  uint8_t buttons_ = 0;
   uint32_t stop_program_address_ = 0;
   uint32_t control_pass_address_ = 0;
   bool in_control_pass_ = false;
