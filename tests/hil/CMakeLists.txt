@@ -28,7 +28,8 @@ ExternalProject_Add(sealfw_image
   BUILD_BYPRODUCTS ${SEALFW_ELF})
 
 
-add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp board_hil_test.cpp)
+add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp board_hil_test.cpp
+  machine_hil_test.cpp)
 target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_test_host GTest::gtest_main)
 target_compile_definitions(hil_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_tests sealfw_image)

@@ -128,11 +128,15 @@ inline std::optional<StatusMsg> wait_homing_done(RawLink& link, uint32_t max_ms)
 // in lattice steps from machine zero (0, 0 without homing: that core ignores it). Needs the
 // plant's limits on when the core has homing. Fails the test (ADD_FAILURE) and returns false if
 // homing or the travel move did not end in IDLE.
-inline bool prepare_job_here(RawLink& link, int32_t* start_x_steps, int32_t* start_y_steps) {
+// `has_homing` (optional) says which kind of core it found.
+inline bool prepare_job_here(RawLink& link, int32_t* start_x_steps, int32_t* start_y_steps,
+                             bool* has_homing = nullptr) {
   *start_x_steps = 0;
   *start_y_steps = 0;
   link.heartbeats = true;
-  if (!core_has_homing(link)) return true;
+  const bool homing = core_has_homing(link);
+  if (has_homing != nullptr) *has_homing = homing;
+  if (!homing) return true;
   const PlantParams& p = link.m.plant().params();
   const std::optional<StatusMsg> homed = wait_homing_done(link, 120'000);
   if (!homed || homed->state != ControllerState::kIdle || (homed->flags & kFlagHomed) == 0) {
