@@ -99,6 +99,7 @@ struct RawLink {
 // Whether the image's core has homing: a HOME in IDLE is answered with anything but
 // NAK(UNKNOWN_TYPE). The core of the board part's branch has none yet (it lands with the
 // controller part); tests that need it skip there. Leaves the machine homing when it has it.
+// The STATUS replies from link.statuses.size() at the call on are the homing's.
 inline bool core_has_homing(RawLink& link, uint8_t axes = kHomeX | kHomeY) {
   const uint8_t s = link.send(HomeMsg{axes});
   link.pump_until([&] { return link.answered(s); }, 100);
@@ -106,19 +107,25 @@ inline bool core_has_homing(RawLink& link, uint8_t axes = kHomeX | kHomeY) {
   return !(nak && nak->reason == NakReason::kUnknownType);
 }
 
-// Waits for the end of homing (a STATUS in IDLE or FAULT after HOMING); the last STATUS.
-inline std::optional<StatusMsg> wait_homing_done(RawLink& link, uint32_t max_ms) {
-  const size_t from = link.statuses.size();
-  const bool ended = link.pump_until(
-      [&] {
-        for (size_t i = from; i < link.statuses.size(); ++i) {
-          const ControllerState st = link.statuses[i].state;
-          if (st == ControllerState::kIdle || st == ControllerState::kFault) return true;
-        }
-        return false;
-      },
-      max_ms);
-  if (!ended) return std::nullopt;
+// Whether the STATUS replies from index `from` on show `busy` (HOMING, MOVING) and then a state
+// other than it, or any FAULT: that motion is over.
+inline bool motion_ended(const RawLink& link, size_t from, ControllerState busy) {
+  bool seen_busy = false;
+  for (size_t i = from; i < link.statuses.size(); ++i) {
+    const ControllerState st = link.statuses[i].state;
+    if (st == ControllerState::kFault) return true;
+    if (st == busy) seen_busy = true;
+    else if (seen_busy) return true;
+  }
+  return false;
+}
+
+// Waits for the end of homing (STATUS from `from` on: HOMING, then IDLE or FAULT); then a fresh
+// STATUS.
+inline std::optional<StatusMsg> wait_homing_done(RawLink& link, size_t from, uint32_t max_ms) {
+  if (!link.pump_until([&] { return motion_ended(link, from, ControllerState::kHoming); }, max_ms)) {
+    return std::nullopt;
+  }
   return link.status();
 }
 
@@ -134,11 +141,12 @@ inline bool prepare_job_here(RawLink& link, int32_t* start_x_steps, int32_t* sta
   *start_x_steps = 0;
   *start_y_steps = 0;
   link.heartbeats = true;
+  const size_t homing_from = link.statuses.size();
   const bool homing = core_has_homing(link);
   if (has_homing != nullptr) *has_homing = homing;
   if (!homing) return true;
   const PlantParams& p = link.m.plant().params();
-  const std::optional<StatusMsg> homed = wait_homing_done(link, 120'000);
+  const std::optional<StatusMsg> homed = wait_homing_done(link, homing_from, 120'000);
   if (!homed || homed->state != ControllerState::kIdle || (homed->flags & kFlagHomed) == 0) {
     ADD_FAILURE() << "homing did not end homed in IDLE";
     return false;
@@ -150,16 +158,7 @@ inline bool prepare_job_here(RawLink& link, int32_t* start_x_steps, int32_t* sta
   const size_t from = link.statuses.size();
   const uint8_t s = link.send(MoveToMsg{*start_x_steps * per_step, *start_y_steps * per_step, 0});
   const bool done = link.pump_until(
-      [&] {
-        for (size_t i = from; i < link.statuses.size(); ++i) {
-          if (link.statuses[i].state == ControllerState::kMoving) {
-            for (size_t j = i; j < link.statuses.size(); ++j) {
-              if (link.statuses[j].state != ControllerState::kMoving) return true;
-            }
-          }
-        }
-        return link.nak_of(s).has_value();
-      },
+      [&] { return motion_ended(link, from, ControllerState::kMoving) || link.nak_of(s).has_value(); },
       120'000);
   const std::optional<StatusMsg> st = link.status();
   if (!done || !st || st->state != ControllerState::kIdle) {

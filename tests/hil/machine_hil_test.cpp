@@ -50,22 +50,18 @@ Zero home_from(double x_mm, double y_mm, uint64_t seed) {
   hil::RawLink link(m);
   link.heartbeats = true;
   link.pump(30);
+  const size_t from = link.statuses.size();
   if (!hil::core_has_homing(link)) return {NAN, NAN};
-  // Travel from the farthest point at the seek speed, the back-off and slow approach, per axis.
   bool nozzle_down_while_homing = false;
   bool valve_open_while_homing = false;
-  const size_t from = link.statuses.size();
-  link.pump_until(
+  EXPECT_TRUE(link.pump_until(
       [&] {
         nozzle_down_while_homing = nozzle_down_while_homing || m.nozzle_down();
         valve_open_while_homing = valve_open_while_homing || m.valve_open();
-        for (size_t i = from; i < link.statuses.size(); ++i) {
-          const ControllerState st = link.statuses[i].state;
-          if (st == ControllerState::kIdle || st == ControllerState::kFault) return true;
-        }
-        return false;
+        return hil::motion_ended(link, from, ControllerState::kHoming);
       },
-      120'000);
+      120'000))
+      << "homing from (" << x_mm << ", " << y_mm << ") mm did not end";
   EXPECT_FALSE(nozzle_down_while_homing) << "the nozzle is up while homing";
   EXPECT_FALSE(valve_open_while_homing) << "the valve is closed while homing";
   link.pump(300);  // at rest
