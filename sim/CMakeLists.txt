@@ -40,9 +40,11 @@ add_executable(sealsim
   src/sealsim/code_trace.cpp
   src/sealsim/contour_tracker.cpp
   src/sealsim/fault_schedule.cpp
+  src/sealsim/motion_trace.cpp
   src/sealsim/pacer.cpp
   src/sealsim/pty_link.cpp
   src/sealsim/run_stats.cpp
+  src/sealsim/table_options.cpp
 )
 target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools autoseal_output_queue CLI11::CLI11)
 if(TARGET autoseal_avr_machine)

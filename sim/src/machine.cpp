@@ -2,7 +2,43 @@
 
 #include "autoseal/sim/sim_machine.h"
 
+#include <stdexcept>
+
 namespace autoseal::sim {
+
+void apply_status(const StatusMsg& status, ControllerView& v) {
+  v.session_id = status.session_id;
+  v.state = status.state;
+  v.fault = status.fault;
+  v.hold_reason = status.hold_reason;
+  v.internal_fault = status.internal_fault;
+  v.done_index = status.done_index;
+  v.end_index = status.end_index;
+  v.underruns = status.underruns;
+  v.link = status.link;
+  v.homed = (status.flags & kFlagHomed) != 0;
+  v.machine_x_counts = status.machine_x_counts;
+  v.machine_y_counts = status.machine_y_counts;
+  v.switches = static_cast<uint8_t>(status.inputs & 0x0F);
+  v.buttons = static_cast<uint8_t>(status.inputs & (kInputCycleStart | kInputFeedHold | kInputAbort));
+  v.estop = (status.inputs & kInputEstop) != 0;
+  v.valve_open = (status.flags & kFlagValveOpen) != 0;
+  v.nozzle_down = (status.flags & kFlagNozzleDown) != 0;
+  v.fault_detail = status.fault_detail;
+  v.job_end = status.job_end;
+  v.settings_origin = status.settings_origin;
+  v.flags = status.flags;
+}
+
+double machine_mm(const ControllerView& v, int32_t counts) {
+  if (v.counts_per_step == 0) return 0;
+  return static_cast<double>(counts) * v.step_um / v.counts_per_step / 1000.0;
+}
+
+void Machine::set_switch_fault(LimitSwitch, SwitchFault) {
+  throw std::runtime_error("--switch-fault with a time: not with this controller (" +
+                           description() + "); give the fault from power-up instead");
+}
 
 void WireMonitor::feed(const uint8_t* data, size_t size) {
   for (size_t i = 0; i < size; ++i) {
@@ -14,27 +50,30 @@ void WireMonitor::feed(const uint8_t* data, size_t size) {
     if (decode_message(decoder_, &hello) == DecodeResult::kOk) {
       view_ = ControllerView{};
       view_.session_id = hello.session_id;
+      view_.counts_per_step = hello.counts_per_step;
+      view_.step_um = hello.step_um;
+      view_.travel_x_mm = hello.travel_x_mm;
+      view_.travel_y_mm = hello.travel_y_mm;
+      view_.settings_origin = hello.settings_origin;
     } else if (decode_message(decoder_, &ack) == DecodeResult::kOk) {
       view_.session_id = ack.session_id;
       view_.state = ack.state;
       view_.done_index = ack.done_index;
     } else if (decode_message(decoder_, &status) == DecodeResult::kOk) {
-      view_.session_id = status.session_id;
-      view_.state = status.state;
-      view_.fault = status.fault;
-      view_.hold_reason = status.hold_reason;
-      view_.internal_fault = status.internal_fault;
-      view_.done_index = status.done_index;
-      view_.end_index = status.end_index;
-      view_.underruns = status.underruns;
-      view_.link = status.link;
+      apply_status(status, view_);
     }
   }
 }
 
 void WireMonitor::reset() {
   decoder_.reset();
-  view_ = ControllerView{};
+  // The geometry and travel stay until the next HELLO says otherwise.
+  ControllerView fresh;
+  fresh.counts_per_step = view_.counts_per_step;
+  fresh.step_um = view_.step_um;
+  fresh.travel_x_mm = view_.travel_x_mm;
+  fresh.travel_y_mm = view_.travel_y_mm;
+  view_ = fresh;
 }
 
 namespace {
@@ -52,21 +91,27 @@ class HostMachine final : public Machine {
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override { return m_.host_read(); }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
+  void set_switch_fault(LimitSwitch which, SwitchFault fault) override {
+    m_.plant().set_switch_fault(which, fault);
+  }
+  bool valve_open() const override { return m_.last_command().valve; }
+  bool nozzle_down() const override { return m_.last_command().nozzle_down; }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));
   }
   ControllerView view() const override {
     const core::Controller& c = m_.controller();
     ControllerView v;
-    v.state = c.state();
-    v.fault = c.fault();
-    v.hold_reason = c.hold_reason();
-    v.internal_fault = c.internal_fault();
-    v.session_id = c.session_id();
+    apply_status(c.status(), v);
+    // The few a STATUS narrows: the counters in full.
     v.done_index = c.queue().done_index();
     v.end_index = c.end_index();
     v.underruns = c.underruns();
-    v.link = c.link();
+    const HelloMsg hello = c.hello();
+    v.counts_per_step = hello.counts_per_step;
+    v.step_um = hello.step_um;
+    v.travel_x_mm = hello.travel_x_mm;
+    v.travel_y_mm = hello.travel_y_mm;
     v.following_error_x_counts = c.following_error_x_q8() / 256.0;
     v.following_error_y_counts = c.following_error_y_q8() / 256.0;
     return v;

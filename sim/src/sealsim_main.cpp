@@ -17,6 +17,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -32,9 +33,11 @@
 #include "sealsim/code_trace.h"
 #include "sealsim/contour_tracker.h"
 #include "sealsim/fault_schedule.h"
+#include "sealsim/motion_trace.h"
 #include "sealsim/pacer.h"
 #include "sealsim/pty_link.h"
 #include "sealsim/run_stats.h"
+#include "sealsim/table_options.h"
 
 namespace {
 
@@ -52,7 +55,11 @@ struct Options {
   std::string link;
   uint32_t baud = 115200;
   std::string trace;
+  std::string motion_trace;
   std::vector<std::string> plots;
+  std::string power_up;                   // "X,Y" table mm; empty: the config's, or mid-travel
+  std::string travel;                     // "X,Y" mm; empty: the config's, or the defaults
+  std::vector<std::string> switch_faults;  // SWITCH=KIND[@S]
   std::string config;
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
   double speed = 1.0;
@@ -78,6 +85,16 @@ std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& c
           "--firmware: controller parameters are compiled into the image and cannot be set from "
           "--config (only plant keys can); remove these lines or rebuild the image:" + list);
     }
+    const core::ControllerConfig image;  // the image's compiled-in defaults
+    if (config.controller.travel_x_mm != image.travel_x_mm ||
+        config.controller.travel_y_mm != image.travel_y_mm) {
+      throw std::runtime_error(
+          "--firmware: the image's travel setting is " + std::to_string(image.travel_x_mm) + " x " +
+          std::to_string(image.travel_y_mm) + " mm (its defaults), the simulated table's " +
+          std::to_string(config.controller.travel_x_mm) + " x " +
+          std::to_string(config.controller.travel_y_mm) +
+          " mm: give the table the image's travel (x.travel_mm, y.travel_mm, --travel)");
+    }
     return sim::make_firmware_machine(opt.firmware, config.plant, opt.baud);
 #else
     (void)controller_keys;
@@ -94,44 +111,140 @@ std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& c
   return sim::make_host_machine(config.plant, config.controller, opt.baud, seed);
 }
 
-int run(const Options& opt) {
+// The table as the options and the config say: limits on unless the config turns them off.
+struct Table {
+  sim::MachineFrame frame;
+  sim::TablePoint power_up;                   // table mm
+  std::vector<std::string> power_up_faults;  // "X-min never"
+};
+
+Table set_up(const Options& opt, sim::SimConfig& config, sim::FaultPlan& plan) {
+  std::optional<sim::TablePoint> power_up;
+  if (!opt.power_up.empty()) power_up = sim::parse_xy(opt.power_up, "--power-up");
+  if (!opt.travel.empty()) {
+    const sim::TablePoint t = sim::parse_xy(opt.travel, "--travel");
+    for (const auto& [value, plant_key, controller_key] :
+         {std::tuple{t.x_mm, "x.travel_mm", "travel_x_mm"}, std::tuple{t.y_mm, "y.travel_mm", "travel_y_mm"}}) {
+      if (sim::set_controller_param(config.controller, controller_key, value) != sim::ParamResult::kSet) {
+        throw std::runtime_error("--travel " + opt.travel + ": " + plant_key +
+                                 " is not a whole number of mm in 10 .. 2000");
+      }
+      for (auto& [key, where] : config.keys_set) {
+        if (key == plant_key || key == std::string("controller.") + controller_key) {
+          throw std::runtime_error("--travel " + opt.travel + " and " + where + ": " + key +
+                                   ": give the travel once, in the file or with --travel");
+        }
+      }
+      config.keys_set.emplace_back(std::string("controller.") + controller_key, "--travel");
+    }
+  }
+  std::vector<sim::SwitchFaultOption> faults;
+  Table table;
+  for (const std::string& text : opt.switch_faults) {
+    const sim::SwitchFaultOption f = sim::parse_switch_fault(text);
+    faults.push_back(f);
+    if (f.at_s) {
+      plan.switch_faults.push_back({f.which, f.fault, *f.at_s});
+    } else {
+      table.power_up_faults.push_back(std::string(sim::switch_name(f.which)) + " " +
+                                      sim::switch_fault_option_name(f.fault));
+    }
+  }
+  if (!config.plant.limits && !faults.empty()) {
+    throw std::runtime_error("--switch-fault: the plant's limits are off (limits = 0): it has no switches");
+  }
+  sim::set_up_table(config, power_up, faults);
+  table.frame = sim::machine_frame(config);
+  table.power_up = {config.plant.x.start_mm, config.plant.y.start_mm};
+  return table;
+}
+
+sim::PlotTable plot_table(const sim::MachineFrame& f, const sim::ControllerView& v) {
+  const double tx = v.travel_x_mm, ty = v.travel_y_mm;
+  sim::PlotTable t{tx, ty, f.x.min_stop_mm, f.x.max_stop_mm, f.y.min_stop_mm, f.y.max_stop_mm, {}};
+  t.switches = {{"X-min", {f.x.min_switch_mm, ty / 2}, true, true},
+                {"X-max", {f.x.max_switch_mm, ty / 2}, true, false},
+                {"Y-min", {tx / 2, f.y.min_switch_mm}, false, true},
+                {"Y-max", {tx / 2, f.y.max_switch_mm}, false, false}};
+  return t;
+}
+
+bool travel_move(ControllerState s) {
+  return s == ControllerState::kHoming || s == ControllerState::kMoving || s == ControllerState::kJogging;
+}
+
+int run(Options opt) {
   struct sigaction sa{};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
   sim::SimConfig config;
+  config.plant.limits = true;  // sealsim's table has its travel, stops and switches
   std::vector<std::string> controller_keys;
   if (!opt.config.empty()) sim::load_sim_config(opt.config, config, &controller_keys);
+  const Table table = set_up(opt, config, opt.plan);
   const uint64_t seed = opt.seed != 0 ? opt.seed : std::random_device{}();
   std::unique_ptr<sim::Machine> machine = make_machine(opt, config, controller_keys, seed);
+  const sim::ControllerView booted = machine->view();
+  if (config.plant.limits && booted.travel_x_mm != 0 &&
+      (booted.travel_x_mm != config.controller.travel_x_mm ||
+       booted.travel_y_mm != config.controller.travel_y_mm)) {
+    std::fprintf(stderr,
+                 "sealsim: warning: the controller's travel setting is %u x %u mm (%s), the "
+                 "simulated table's %u x %u mm\n",
+                 booted.travel_x_mm, booted.travel_y_mm, settings_origin_name(booted.settings_origin),
+                 config.controller.travel_x_mm, config.controller.travel_y_mm);
+  }
 
   OutputQueue console(kConsoleQueueBytes);
   // The link exists before the path is announced, so a reader of the first line can use either.
   sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, !opt.no_reset_on_open);
   console.keep(STDOUT_FILENO, link.slave_path() + "\n");
   sim::CodeTrace trace(opt.trace);
+  sim::MotionTrace motion(opt.motion_trace);
 
   // With --firmware these are the image's compiled-in defaults, the same ControllerConfig.
-  const double counts_per_mm =
-      config.controller.counts_per_rev / (config.controller.lead_um / 1000.0);
   const double step_mm = config.controller.step_um / 1000.0;
+  // The carriage in machine mm (the plant's table mm less machine zero's).
   const auto carriage_mm = [&] {
     const sim::Plant& p = machine->plant();
-    return sim::PlotPoint{p.encoder_count(sim::Axis::kX) / counts_per_mm,
-                          p.encoder_count(sim::Axis::kY) / counts_per_mm};
+    const sim::TablePoint at = table.frame.machine_mm(p.position_mm(sim::Axis::kX),
+                                                      p.position_mm(sim::Axis::kY));
+    return sim::PlotPoint{at.x_mm, at.y_mm};
   };
 
   sim::RunStats stats;
   sim::PathPlot plot;
   sim::ContourTracker contour;
   sim::FaultSchedule schedule(opt.plan);
+  // The job being plotted: its start lattice point comes from its first code (the target less
+  // the code's step), so the planned path is right whatever origin the controller's targets have;
+  // a homed controller's targets are steps from machine zero.
+  struct JobPlot {
+    bool first_code = true;
+    bool homed = false;
+    sim::PlotPoint carriage_at_start{0, 0};
+    core::LatticePoint start{0, 0};
+  } job_plot;
+  const auto planned_point = [&](core::LatticePoint p) {
+    if (job_plot.homed) return sim::PlotPoint{p.x * step_mm, p.y * step_mm};
+    return sim::PlotPoint{job_plot.carriage_at_start.x_mm + (p.x - job_plot.start.x) * step_mm,
+                          job_plot.carriage_at_start.y_mm + (p.y - job_plot.start.y) * step_mm};
+  };
   machine->set_code_done([&](const core::CodeDone& done) {
     stats.code_done();
-    trace.row(done, counts_per_mm, machine->time_s(), machine->view().session_id);
-    const sim::PlotPoint target{done.target.x * step_mm, done.target.y * step_mm};
-    if (!plot.planned.empty()) plot.planned.back().push_back(target);
-    contour.code_done(target);
+    const sim::PlotPoint at = carriage_mm();
+    trace.row(done, at.x_mm, at.y_mm, machine->time_s(), machine->view().session_id);
+    if (job_plot.first_code) {
+      const StepDelta d = delta_of(done.code);
+      job_plot.start = {done.target.x - d.dx, done.target.y - d.dy};
+      job_plot.first_code = false;
+      if (!plot.planned.empty()) plot.planned.back().push_back(planned_point(job_plot.start));
+    }
+    if (!plot.planned.empty()) plot.planned.back().push_back(planned_point(done.target));
+    contour.code_done({(done.target.x - job_plot.start.x) * step_mm,
+                       (done.target.y - job_plot.start.y) * step_mm});
     schedule.code_done(done.index, *machine);
   });
 
@@ -148,6 +261,7 @@ int run(const Options& opt) {
     }
   };
   ControllerState previous = machine->view().state;
+  bool in_travel_move = false;
   const auto wall_start = Clock::now();
   sim::Pacer pacer(opt.speed, wall_start);
 
@@ -166,33 +280,44 @@ int run(const Options& opt) {
     schedule.tick(*machine);
 
     const sim::ControllerView v = machine->view();
+    const uint64_t ms = machine->elapsed_ms();
     stats.observe(v);
+    const sim::PlotPoint at = carriage_mm();
+    motion.sample(ms, at.x_mm, at.y_mm, v.state, machine->valve_open(), machine->nozzle_down());
     if (sim::in_job(v.state) && contour.active()) {
-      const sim::PlotPoint at = carriage_mm();
       contour.sample(at);
-      stats.sample_following_error(v, counts_per_mm);
-      if (machine->elapsed_ms() % 5 == 0 && !plot.executed.empty()) {
-        plot.executed.back().push_back(contour.relative(at));
-      }
+      stats.sample_following_error(v, config.controller.counts_per_rev /
+                                          (config.controller.lead_um / 1000.0));
+      if (ms % 5 == 0 && !plot.executed.empty()) plot.executed.back().push_back(at);
+    }
+    // Travel moves, homing and jogs: one polyline each, sampled every 10 ms and at both ends.
+    if (travel_move(v.state)) {
+      if (!in_travel_move) plot.travel.emplace_back();
+      if (!in_travel_move || ms % 10 == 0) plot.travel.back().push_back(at);
+      in_travel_move = true;
+    } else if (in_travel_move) {
+      plot.travel.back().push_back(at);
+      in_travel_move = false;
     }
     if (v.state != previous) {
       if (previous == ControllerState::kIdle && v.state == ControllerState::kRunning) {
-        stats.job_started(machine->elapsed_ms());
-        plot.planned.push_back({{0, 0}});
-        plot.executed.push_back({{0, 0}});
-        contour.start(carriage_mm());
+        stats.job_started(ms);
+        job_plot = JobPlot{true, v.homed, at, {0, 0}};
+        plot.planned.emplace_back();
+        plot.executed.push_back({at});
+        contour.start(at);
       }
       if (!sim::in_job(v.state)) contour.stop();
       if (v.state == ControllerState::kFault) {
-        stats.fault_entered(v.fault, v.internal_fault);
+        stats.fault_entered(v.fault, v.internal_fault, v.fault_detail);
         if (opt.exit_after_job) {
           exit_code = 1;
           finish();
         }
       }
       if (v.state == ControllerState::kIdle && previous != ControllerState::kFault &&
-          v.done_index == v.end_index && v.end_index != 0) {
-        stats.job_completed(machine->elapsed_ms());
+          sim::in_job(previous) && v.done_index == v.end_index && v.end_index != 0) {
+        stats.job_completed(ms);
         if (opt.exit_after_job) finish();
       }
       previous = v.state;
@@ -210,12 +335,24 @@ int run(const Options& opt) {
 
   link.remove_symlink();
   trace.close();
+  motion.close();
+  const sim::ControllerView last = machine->view();
+  if (config.plant.limits) {
+    sim::ControllerView travel = last;
+    if (travel.travel_x_mm == 0) {  // the image never spoke: the table's
+      travel.travel_x_mm = config.controller.travel_x_mm;
+      travel.travel_y_mm = config.controller.travel_y_mm;
+    }
+    plot.table = plot_table(table.frame, travel);
+  }
   for (const std::string& path : opt.plots) sim::write_plot(plot, path);
   if (g_stop_signal != 0 && opt.exit_after_job && !finished) exit_code = 3;
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  console.keep(STDOUT_FILENO, stats.text({*machine, contour, link, schedule, !opt.firmware.empty(),
-                                          opt.speed, wall_s, trace.dropped_rows()}));
+  console.keep(STDOUT_FILENO,
+               stats.text({*machine, contour, link, schedule, !opt.firmware.empty(), opt.speed,
+                           wall_s, trace.dropped_rows(), motion.dropped_rows(), table.frame,
+                           table.power_up, table.power_up_faults}));
   console.close();  // the one wait for the reader of stdout: the simulation is over
   return exit_code;
 }
@@ -246,11 +383,31 @@ int main(int argc, char** argv) {
   Options opt;
   app.add_option("--link", opt.link, "Keep a symlink to the pty's slave at PATH (removed on exit)");
   app.add_option("--baud", opt.baud, "Emulated UART rate, 8N1 (0: no limit)")->capture_default_str();
-  app.add_option("--trace", opt.trace, "CSV of every executed code");
-  app.add_option("--plot", opt.plots, "Planned vs executed path, .png and/or .svg (repeatable)");
+  app.add_option("--trace", opt.trace,
+                 "CSV of every executed code: index,code,target_x_steps,target_y_steps,x_mm,y_mm,"
+                 "t_s,session (targets in steps from machine zero, the carriage in machine mm)");
+  app.add_option("--motion-trace", opt.motion_trace,
+                 "CSV of the carriage every 10 ms of simulated time: t_s,x_mm,y_mm,state,valve,"
+                 "nozzle_down (machine mm; homing, jogs, travel moves, jobs and idle alike)");
+  app.add_option("--plot", opt.plots,
+                 "The table (travel, stops, switches), the travel moves (dashed) and the bead path "
+                 "(planned vs executed), machine mm, .png and/or .svg (repeatable)");
+  app.add_option("--power-up", opt.power_up,
+                 "X,Y: where the carriage is at power-up, table mm (= machine mm with the default "
+                 "switch layout), inside the hard stops (default: the config's x.start_mm / "
+                 "y.start_mm, else the middle of the travel: 250,200 for 500 x 400 mm)");
+  app.add_option("--travel", opt.travel,
+                 "X,Y: the table's travel in whole mm, 10 .. 2000, for the plant and the "
+                 "controller's travel_x_mm / travel_y_mm alike (default 500,400)");
+  app.add_option("--switch-fault", opt.switch_faults,
+                 "SWITCH=KIND[@S]: SWITCH X-min, X-max, Y-min or Y-max; KIND never (never triggers), "
+                 "stuck (stuck pressed), broken (broken wire, reads pressed) or none; from power-up, "
+                 "or from S seconds of simulated time (host core only) (repeatable)");
   app.add_option("--config", opt.config,
                  "key = value file of plant and controller parameters (with --firmware: plant "
-                 "keys only, controller.* keys are refused)")
+                 "keys only, controller.* keys are refused). The plant's limits (travel, hard "
+                 "stops, four switches) are on unless it says limits = 0; x.travel_mm and "
+                 "controller.travel_x_mm (and the y pair) are one value: set either")
       ->check(CLI::ExistingFile);
   app.add_option("--firmware", opt.firmware,
                  "Run this sealfw.elf in simavr as the controller (hardware in the loop)");

@@ -133,6 +133,8 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
       fail("`" + std::string(key) + "` = " + std::string(value_text) + " is out of range: " +
            range);
     }
+    config.keys_set.emplace_back(std::string(key),
+                                 std::string(origin) + ":" + std::to_string(line_number));
     if (controller && (name == "counts_per_rev" || name == "step_um" || name == "lead_um")) {
       geometry_line = line_number;
     }
@@ -153,6 +155,63 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
   if (const std::string error = plant_params_error(config.plant); !error.empty()) {
     throw std::runtime_error(std::string(origin) + ": " + error);
   }
+}
+
+bool SimConfig::was_set(std::string_view key) const {
+  for (const auto& [k, where] : keys_set) {
+    if (k == key) return true;
+  }
+  return false;
+}
+
+namespace {
+
+// Where `key` was set last ("file:line"), for the messages.
+std::string where_set(const SimConfig& config, std::string_view key) {
+  std::string where;
+  for (const auto& [k, w] : config.keys_set) {
+    if (k == key) where = w;
+  }
+  return where;
+}
+
+void reconcile_axis(SimConfig& config, AxisParams& plant, uint16_t& controller,
+                    std::string_view plant_key, std::string_view controller_key) {
+  const bool plant_set = config.was_set(plant_key);
+  const bool controller_set = config.was_set(controller_key);
+  if (!plant_set) {
+    plant.travel_mm = controller;
+    return;
+  }
+  const std::string plant_text = std::string(plant_key) + " = " + number(plant.travel_mm);
+  if (controller_set && plant.travel_mm != controller) {
+    throw std::runtime_error(
+        where_set(config, plant_key) + ": " + plant_text + " and " +
+        where_set(config, controller_key) + ": " + std::string(controller_key) + " = " +
+        number(controller) +
+        " differ: the simulated table's travel is the controller's travel setting; set one of "
+        "them (the other follows) or both to the same value");
+  }
+  const std::string name(controller_key.substr(std::string_view("controller.").size()));
+  const ParamResult r = set_controller_param(config.controller, name, plant.travel_mm);
+  if (r != ParamResult::kSet) {
+    std::string range;
+    for (const ControllerParam& p : kControllerParams) {
+      if (name == p.name) range = range_text(p.min, p.max, true);
+    }
+    throw std::runtime_error(where_set(config, plant_key) + ": " + plant_text +
+                             " cannot be the controller's travel setting " +
+                             std::string(controller_key) + ": it takes mm as a " + range);
+  }
+}
+
+}  // namespace
+
+void reconcile_travel(SimConfig& config) {
+  reconcile_axis(config, config.plant.x, config.controller.travel_x_mm, "x.travel_mm",
+                 "controller.travel_x_mm");
+  reconcile_axis(config, config.plant.y, config.controller.travel_y_mm, "y.travel_mm",
+                 "controller.travel_y_mm");
 }
 
 void load_sim_config(const std::string& path, SimConfig& config,

@@ -14,3 +14,18 @@ target_compile_definitions(sealsim_config_tests PRIVATE SEALSIM_PATH="$<TARGET_F
 add_dependencies(sealsim_config_tests sealsim)
 autoseal_warnings(sealsim_config_tests)
 gtest_discover_tests(sealsim_config_tests PROPERTIES TIMEOUT 120 LABELS integration)
+
+# sealsim's simulated machine: the table options, the motion trace, the plot; homing and travel
+# moves (SealsimMachineHoming.*) need the core's homing.
+add_executable(sealsim_machine_tests sealsim_machine_test.cpp)
+target_link_libraries(sealsim_machine_tests PRIVATE autoseal_common GTest::gtest_main)
+target_compile_definitions(sealsim_machine_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+add_dependencies(sealsim_machine_tests sealsim)
+autoseal_warnings(sealsim_machine_tests)
+gtest_discover_tests(sealsim_machine_tests PROPERTIES TIMEOUT 120 LABELS integration)
+
+# The --plot writer on its own.
+add_executable(path_plot_tests path_plot_test.cpp)
+target_link_libraries(path_plot_tests PRIVATE autoseal_sim_tools GTest::gtest_main)
+autoseal_warnings(path_plot_tests)
+gtest_discover_tests(path_plot_tests PROPERTIES TIMEOUT 60 LABELS integration)

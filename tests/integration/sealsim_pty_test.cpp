@@ -23,6 +23,8 @@
 #include "autoseal/sim/reference_paths.h"
 #include "autoseal/testing/pty_line.h"
 #include "autoseal/testing/recording_observer.h"
+#include "machine_client.h"
+#include "sealsim_process.h"
 
 namespace {
 
@@ -30,90 +32,8 @@ using Clock = std::chrono::steady_clock;
 namespace sender = autoseal::sender;
 using sender::testing::PtyLine;
 using sender::testing::RecordingObserver;
-
-// sealsim as a child process; killed and reaped on destruction whatever happened.
-class SealsimProcess {
- public:
-  explicit SealsimProcess(const std::vector<std::string>& args) {
-    int out[2];
-    if (pipe(out) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      close(out[0]);
-      close(out[1]);
-      std::vector<char*> argv;
-      std::string exe = SEALSIM_PATH;
-      argv.push_back(exe.data());
-      std::vector<std::string> copy = args;
-      for (std::string& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(out[1]);
-    stdout_ = out[0];
-  }
-  ~SealsimProcess() {
-    if (pid_ > 0 && !reaped_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    if (stdout_ >= 0) close(stdout_);
-  }
-  SealsimProcess(const SealsimProcess&) = delete;
-  SealsimProcess& operator=(const SealsimProcess&) = delete;
-
-  // The first line of stdout (the pty path), waiting at most `timeout`.
-  std::string first_line(std::chrono::milliseconds timeout) {
-    std::string line;
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      pollfd p{stdout_, POLLIN, 0};
-      if (poll(&p, 1, 50) <= 0) continue;
-      char c;
-      if (read(stdout_, &c, 1) != 1) break;
-      if (c == '\n') return line;
-      line += c;
-    }
-    return {};
-  }
-
-  // Waits for exit; -1 on timeout (the destructor kills it then).
-  int wait_exit(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      drain_stdout();
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        reaped_ = true;
-        drain_stdout();
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      usleep(10000);
-    }
-    return -1;
-  }
-  void terminate() { kill(pid_, SIGTERM); }
-  const std::string& output() const { return output_; }
-
- private:
-  void drain_stdout() {
-    char buf[512];
-    for (;;) {
-      pollfd p{stdout_, POLLIN, 0};
-      if (poll(&p, 1, 0) <= 0) return;
-      const ssize_t n = read(stdout_, buf, sizeof buf);
-      if (n <= 0) return;
-      output_.append(buf, static_cast<size_t>(n));
-    }
-  }
-
-  pid_t pid_ = -1;
-  int stdout_ = -1;
-  bool reaped_ = false;
-  std::string output_;
-};
+using autoseal::testing::MachineClient;
+using autoseal::testing::SealsimProcess;
 
 struct TraceRow {
   uint32_t index;
@@ -160,9 +80,43 @@ struct JobResult {
   sender::SessionStats stats;
 };
 
+// Where a job runs: its start lattice point (steps from machine zero) and whether the controller
+// was homed for it.
+struct Placement {
+  bool homed = false;
+  int32_t start_x = 0;
+  int32_t start_y = 0;
+};
+
+// Homes the controller and travels to a start that keeps the codes' path 10 mm inside the
+// travel (500 x 400 mm), the way sealsend --home --start does. A controller that refuses HOME
+// (a core before homing) runs the job where it stands: the Placement says which.
+// `first_index` > 0: where that code starts (a resumed job).
+Placement place_job(const std::string& path, const std::vector<autoseal::DirectionCode>& codes,
+                    uint32_t first_index = 0) {
+  const auto points = autoseal::sim::lattice_points(codes);
+  int32_t min_x = 0, min_y = 0;
+  for (const auto& p : points) {
+    min_x = std::min(min_x, p.x);
+    min_y = std::min(min_y, p.y);
+  }
+  MachineClient client(path);
+  EXPECT_TRUE(client.is_open());
+  EXPECT_TRUE(client.connect(std::chrono::seconds(5))) << "no STATUS";
+  Placement placement;
+  if (!client.home(std::chrono::seconds(30))) {
+    EXPECT_TRUE(client.last_nak().has_value()) << "HOME neither completed nor was refused";
+    return placement;
+  }
+  placement = {true, -min_x + 8 + points[first_index].x, -min_y + 8 + points[first_index].y};
+  EXPECT_TRUE(client.move_to(placement.start_x * 1.25, placement.start_y * 1.25, std::chrono::seconds(30)))
+      << "MOVE_TO the start";
+  return placement;
+}
+
 // Runs the codes through the pty at `path` until the session finishes or `timeout` passes.
 JobResult run_job(const std::string& path, const std::vector<autoseal::DirectionCode>& codes,
-                  std::chrono::milliseconds timeout) {
+                  std::chrono::milliseconds timeout, Placement at = {}) {
   JobResult result;
   PtyLine line(path);
   if (!line.is_open()) {
@@ -170,7 +124,8 @@ JobResult run_job(const std::string& path, const std::vector<autoseal::Direction
     return result;
   }
   RecordingObserver observer;
-  sender::StreamSession session(sender::Job{codes, 0, 1.25}, session_options(1), line, observer);
+  sender::StreamSession session(sender::Job{codes, 0, 1.25, at.start_x, at.start_y},
+                                session_options(1), line, observer);
   const bool finished = line.run(session, timeout);
   result.done = finished && session.outcome().code == sender::ExitCode::kDone;
   result.error = !finished ? "timed out" : result.done ? "" : session.outcome().message;
@@ -200,7 +155,8 @@ TEST(SealsimPty, RunsAJobAndTracesEveryIndexOnceInOrder) {
   EXPECT_EQ(pty, target);
 
   const auto codes = autoseal::sim::closed_contour(320);
-  const JobResult job = run_job(link, codes, kJobTimeout);
+  const Placement at = place_job(link, codes);
+  const JobResult job = run_job(link, codes, kJobTimeout, at);
   if (!job.done) sim.terminate();
   ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
   ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
@@ -212,22 +168,27 @@ TEST(SealsimPty, RunsAJobAndTracesEveryIndexOnceInOrder) {
   const auto rows = read_trace(trace, &header);
   EXPECT_EQ(header, "index,code,target_x_steps,target_y_steps,x_mm,y_mm,t_s,session");
   ASSERT_EQ(rows.size(), codes.size());
+  // Machine coordinates: targets in steps from machine zero (the start plus the path), the
+  // carriage in machine mm. Unhomed (a core before homing) the targets are the path's own and
+  // the carriage is where sealsim powered it up, the middle of the travel.
   const auto points = autoseal::sim::lattice_points(codes);
+  const double origin_x_mm = at.homed ? at.start_x * 1.25 : 250.0;
+  const double origin_y_mm = at.homed ? at.start_y * 1.25 : 200.0;
   for (size_t i = 0; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i].index, i);
     EXPECT_EQ(rows[i].code, autoseal::to_value(codes[i]));
-    EXPECT_EQ(rows[i].target_x, points[i + 1].x);
-    EXPECT_EQ(rows[i].target_y, points[i + 1].y);
-    EXPECT_NEAR(rows[i].x_mm, points[i + 1].x * 1.25, 0.6) << "row " << i;
-    EXPECT_NEAR(rows[i].y_mm, points[i + 1].y * 1.25, 0.6) << "row " << i;
+    EXPECT_EQ(rows[i].target_x, at.start_x + points[i + 1].x);
+    EXPECT_EQ(rows[i].target_y, at.start_y + points[i + 1].y);
+    EXPECT_NEAR(rows[i].x_mm, origin_x_mm + points[i + 1].x * 1.25, 0.6) << "row " << i;
+    EXPECT_NEAR(rows[i].y_mm, origin_y_mm + points[i + 1].y * 1.25, 0.6) << "row " << i;
     if (i > 0) {
       EXPECT_GE(rows[i].t_s, rows[i - 1].t_s);
     }
   }
   // A closed path: the carriage ends where it started, within the completion tolerance
-  // (24 counts = 0.0625 mm).
-  EXPECT_NEAR(rows.back().x_mm, 0.0, 0.0626);
-  EXPECT_NEAR(rows.back().y_mm, 0.0, 0.0626);
+  // (24 counts = 0.0625 mm) and, homed, the homing's repeatability (a few um).
+  EXPECT_NEAR(rows.back().x_mm, origin_x_mm, 0.0626 + (at.homed ? 0.02 : 0.0));
+  EXPECT_NEAR(rows.back().y_mm, origin_y_mm, 0.0626 + (at.homed ? 0.02 : 0.0));
 }
 
 TEST(SealsimPty, SurvivesInjectedLinkFaults) {
@@ -242,7 +203,7 @@ TEST(SealsimPty, SurvivesInjectedLinkFaults) {
   SealsimProcess sim(args);
   ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
   const auto codes = autoseal::sim::closed_contour(320);
-  const JobResult job = run_job(link, codes, kJobTimeout);
+  const JobResult job = run_job(link, codes, kJobTimeout, place_job(link, codes));
   if (!job.done) sim.terminate();
   ASSERT_TRUE(job.done) << job.error << "\n" << (sim.wait_exit(std::chrono::seconds(10)), sim.output());
   ASSERT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
@@ -271,18 +232,23 @@ TEST(SealsimPty, ControllerResetMidJobIsSeenAndTheJobResumes) {
   SealsimProcess sim(args);
   ASSERT_FALSE(sim.first_line(kStartTimeout).empty());
   const auto codes = autoseal::sim::closed_contour(240);
+  const Placement at = place_job(link, codes);
   // The session stops at the reset with the index the rebooted controller reports; a second
   // session on the same line resumes from there, as `sealsend --resume-from` would.
   PtyLine line(link);
   ASSERT_TRUE(line.is_open()) << line.error();
   RecordingObserver observer;
-  sender::StreamSession interrupted(sender::Job{codes, 0, 1.25}, session_options(1), line,
-                                    observer);
+  sender::StreamSession interrupted(sender::Job{codes, 0, 1.25, at.start_x, at.start_y},
+                                    session_options(1), line, observer);
   ASSERT_TRUE(line.run(interrupted, kJobTimeout)) << "timed out";
   const sender::Outcome& at_reset = interrupted.outcome();
   EXPECT_EQ(at_reset.code, sender::ExitCode::kControllerReset) << at_reset.message;
   EXPECT_TRUE(at_reset.new_session_id.has_value()) << "the reset was not seen";
-  sender::StreamSession resumed(sender::Job{codes, at_reset.done_index, 1.25}, session_options(100),
+  // The reset lost the homing: home again and travel to where the resumed code starts.
+  const Placement resume_at = place_job(link, codes, at_reset.done_index);
+  sender::StreamSession resumed(sender::Job{codes, at_reset.done_index, 1.25, resume_at.start_x,
+                                            resume_at.start_y},
+                                session_options(100),
                                 line, observer);
   const bool finished = line.run(resumed, kJobTimeout);
   line.close();

@@ -26,13 +26,12 @@ CodeTrace::CodeTrace(const std::string& path) {
 
 CodeTrace::~CodeTrace() { close(); }
 
-void CodeTrace::row(const core::CodeDone& done, double counts_per_mm, double time_s,
+void CodeTrace::row(const core::CodeDone& done, double x_mm, double y_mm, double time_s,
                     uint32_t session_id) {
   if (!queue_) return;
   char row[160];
   std::snprintf(row, sizeof row, "%u,%u,%d,%d,%.4f,%.4f,%.3f,%08x\n", done.index,
-                to_value(done.code), done.target.x, done.target.y, done.measured_x / counts_per_mm,
-                done.measured_y / counts_per_mm, time_s, session_id);
+                to_value(done.code), done.target.x, done.target.y, x_mm, y_mm, time_s, session_id);
   queue_->line(fd_, row);
 }
 

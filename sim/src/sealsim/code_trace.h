@@ -22,9 +22,9 @@ class CodeTrace {
   CodeTrace(const CodeTrace&) = delete;
   CodeTrace& operator=(const CodeTrace&) = delete;
 
-  // Code `done` completed at `time_s` of simulated time in session `session_id`; the measured
-  // position in encoder counts is written in mm.
-  void row(const core::CodeDone& done, double counts_per_mm, double time_s, uint32_t session_id);
+  // Code `done` completed at `time_s` of simulated time in session `session_id` with the
+  // carriage at (x_mm, y_mm), machine mm; its target is in steps from machine zero.
+  void row(const core::CodeDone& done, double x_mm, double y_mm, double time_s, uint32_t session_id);
   // Waits until every row queued is in the file, or its reader is gone; then closes it.
   void close();
   uint64_t dropped_rows() const { return queue_ ? queue_->dropped_lines() : 0; }

@@ -1,6 +1,10 @@
 // The reset, hang and e-stop that sealsim injects once each (see fault_schedule.h).
 #include "fault_schedule.h"
 
+#include <cstdio>
+
+#include "table_options.h"
+
 namespace autoseal::sim {
 
 void FaultSchedule::press_estop(Machine& machine) {
@@ -25,6 +29,17 @@ void FaultSchedule::code_done(uint32_t index, Machine& machine) {
 void FaultSchedule::tick(Machine& machine) {
   if (plan_.estop_at_s && !estop_pressed_ && machine.time_s() >= *plan_.estop_at_s) {
     press_estop(machine);
+  }
+  switch_fault_done_.resize(plan_.switch_faults.size(), false);
+  for (size_t i = 0; i < plan_.switch_faults.size(); ++i) {
+    const TimedSwitchFault& f = plan_.switch_faults[i];
+    if (switch_fault_done_[i] || machine.time_s() < f.at_s) continue;
+    machine.set_switch_fault(f.which, f.fault);
+    switch_fault_done_[i] = true;
+    char line[80];
+    std::snprintf(line, sizeof line, "%s %s at %.3f s", switch_name(f.which),
+                  switch_fault_option_name(f.fault), machine.time_s());
+    switch_faults_injected_.emplace_back(line);
   }
 }
 

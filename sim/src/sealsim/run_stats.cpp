@@ -34,7 +34,7 @@ void RunStats::observe(const ControllerView& v) {
   session_ = v.session_id;
   if (in_job(v.state)) underruns_ = v.underruns;
   if (fault_name_pending_ && v.fault != FaultCode::kNone) {
-    fault_names_.push_back(fault_description(v.fault, v.internal_fault));
+    fault_names_.push_back(fault_description(v.fault, v.internal_fault, v.fault_detail));
     fault_name_pending_ = false;
   }
   if (v.hold_reason != hold_reason_) {
@@ -58,10 +58,10 @@ void RunStats::job_completed(uint64_t elapsed_ms) {
   total_cycle_s_ += last_cycle_s_;
 }
 
-void RunStats::fault_entered(FaultCode fault, InternalFault internal) {
+void RunStats::fault_entered(FaultCode fault, InternalFault internal, uint8_t detail) {
   ++faults_;
   fault_name_pending_ = fault == FaultCode::kNone;
-  if (!fault_name_pending_) fault_names_.push_back(fault_description(fault, internal));
+  if (!fault_name_pending_) fault_names_.push_back(fault_description(fault, internal, detail));
 }
 
 void RunStats::finish() {
@@ -115,10 +115,40 @@ std::string RunStats::text(const RunFigures& run) const {
           ull(ti.corrupted), ull(ti.dropped), ull(ti.duplicated), ull(ti.bursts));
   appendf(out, "  drive at exit:       x %d, y %d (0: motor off)\n", machine.drive_x(),
           machine.drive_y());
+  // Machine coordinates: what the controller says, and where the carriage really is.
+  if (v.counts_per_step != 0) {
+    appendf(out, "  machine position:    X %.3f mm, Y %.3f mm (controller, %s)\n",
+            machine_mm(v, v.machine_x_counts), machine_mm(v, v.machine_y_counts),
+            v.homed ? "homed" : "not homed: from the power-up position");
+  }
+  const Plant& plant = machine.plant();
+  const TablePoint at = run.frame.machine_mm(plant.position_mm(Axis::kX), plant.position_mm(Axis::kY));
+  appendf(out, "  carriage:            X %.3f mm, Y %.3f mm (plant, machine mm; powered up at table "
+          "X %.3f, Y %.3f mm)\n", at.x_mm, at.y_mm, run.power_up.x_mm, run.power_up.y_mm);
+  if (run.frame.limits) {
+    std::string pressed;
+    for (int i = 0; i < kLimitSwitchCount; ++i) {
+      const auto s = static_cast<LimitSwitch>(i);
+      if (plant.limit_input(s)) pressed += std::string(pressed.empty() ? "" : ", ") + switch_name(s);
+    }
+    appendf(out, "  table:               travel %u x %u mm (controller), limits on, switches reading "
+            "pressed: %s\n", v.travel_x_mm, v.travel_y_mm, pressed.empty() ? "none" : pressed.c_str());
+  } else {
+    out += "  table:               limits off (no travel, stops or switches in the plant)\n";
+  }
+  std::string faults;
+  for (const std::string& f : run.power_up_faults) faults += (faults.empty() ? "" : "; ") + f + " from power-up";
+  for (const std::string& f : run.schedule.switch_faults_injected()) faults += (faults.empty() ? "" : "; ") + f;
+  appendf(out, "  switch faults:       %s\n", faults.empty() ? "none" : faults.c_str());
+  appendf(out, "  last job ended:      %s\n", job_end_name(v.job_end));
   for (const std::string& line : machine.extra_stats()) out += "  " + line + "\n";
   if (run.trace_rows_dropped != 0) {
     appendf(out, "  trace:               %llu rows dropped: the trace file or pipe was not read\n",
             ull(run.trace_rows_dropped));
+  }
+  if (run.motion_rows_dropped != 0) {
+    appendf(out, "  motion trace:        %llu rows dropped: the file or pipe was not read\n",
+            ull(run.motion_rows_dropped));
   }
   appendf(out, "  simulated time:      %.3f s in %.3f s wall (speed %.1f, reached %.1f)\n",
           machine.time_s(), run.wall_s, run.speed,

@@ -14,6 +14,7 @@
 #include "contour_tracker.h"
 #include "fault_schedule.h"
 #include "pty_link.h"
+#include "table_options.h"
 
 namespace autoseal::sim {
 
@@ -33,6 +34,10 @@ struct RunFigures {
   double speed;
   double wall_s;
   uint64_t trace_rows_dropped;
+  uint64_t motion_rows_dropped;
+  const MachineFrame& frame;
+  TablePoint power_up;                        // table mm
+  std::vector<std::string> power_up_faults;  // "X-min never"
 };
 
 class RunStats {
@@ -44,7 +49,7 @@ class RunStats {
   void sample_following_error(const ControllerView& v, double counts_per_mm);
   void job_started(uint64_t elapsed_ms) { job_start_ms_ = elapsed_ms; }
   void job_completed(uint64_t elapsed_ms);
-  void fault_entered(FaultCode fault, InternalFault internal);
+  void fault_entered(FaultCode fault, InternalFault internal, uint8_t detail);
   // After the last view: a fault whose name never came is "unknown".
   void finish();
 

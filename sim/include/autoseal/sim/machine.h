@@ -33,11 +33,37 @@ struct ControllerView {
   uint32_t end_index = 0;
   uint32_t underruns = 0;
   LinkCounters link = {};
+  // Machine coordinates (STATUS): homed, the carriage in encoder counts from machine zero (from
+  // the power-up position until homed), the inputs and outputs, the fault's detail (the switch
+  // of FAULT(LIMIT), the HomingFailure of FAULT(HOMING_FAILED)) and how the last job ended.
+  bool homed = false;
+  int32_t machine_x_counts = 0;
+  int32_t machine_y_counts = 0;
+  uint8_t switches = 0;  // limit_switch_bit()s of the switches that read pressed
+  uint8_t buttons = 0;   // kInputCycleStart | kInputFeedHold | kInputAbort, debounced
+  bool estop = false;
+  bool valve_open = false;
+  bool nozzle_down = false;
+  uint8_t fault_detail = 0;
+  JobEnd job_end = JobEnd::kNone;
+  SettingsOrigin settings_origin = SettingsOrigin::kDefaultsBlank;
+  uint8_t flags = 0;  // kFlag* bits as sent
+  // The machine's geometry and travel settings (HELLO; for the host core its settings in use).
+  uint16_t counts_per_step = 0;
+  uint16_t step_um = 0;
+  uint16_t travel_x_mm = 0;
+  uint16_t travel_y_mm = 0;
   // The controller's own reference-minus-encoder error, in encoder counts; only the host core
   // exposes it.
   std::optional<double> following_error_x_counts;
   std::optional<double> following_error_y_counts;
 };
+
+// A STATUS's fields into `view` (the host core's view is its status(), the image's the last
+// STATUS it sent: one decoding for both).
+void apply_status(const StatusMsg& status, ControllerView& view);
+// Machine counts in mm: counts * step_um / counts_per_step / 1000; 0 before the geometry is known.
+double machine_mm(const ControllerView& view, int32_t counts);
 
 // Decodes the controller-to-host byte stream into a ControllerView.
 class WireMonitor {
@@ -73,10 +99,17 @@ class Machine {
   virtual std::vector<uint8_t> host_read() = 0;
 
   virtual void set_estop(bool asserted) = 0;
+  // Injects a fault into one of the plant's switches now (sealsim's --switch-fault ...@S).
+  // Throws std::runtime_error where the machine cannot (the default).
+  virtual void set_switch_fault(LimitSwitch which, SwitchFault fault);
   virtual void set_code_done(std::function<void(const core::CodeDone&)> fn) = 0;
 
   virtual ControllerView view() const = 0;
   virtual const Plant& plant() const = 0;
+  // The valve and the nozzle lift as driven now. Default: what the controller last said
+  // (STATUS flags); the host core gives its actuator outputs of the last control period.
+  virtual bool valve_open() const { return view().valve_open; }
+  virtual bool nozzle_down() const { return view().nozzle_down; }
   // What the H-bridge gets now, per axis (0 = motor off).
   virtual int drive_x() const = 0;
   virtual int drive_y() const = 0;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <span>
+#include <utility>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,10 @@ namespace autoseal::sim {
 struct SimConfig {
   PlantParams plant;
   core::ControllerConfig controller;
+  // Every key a config file set, as written (`x.travel_mm`, `controller.travel_x_mm`), with its
+  // `origin:line`: what reconcile_travel() needs to tell a value given from a default.
+  std::vector<std::pair<std::string, std::string>> keys_set;
+  bool was_set(std::string_view key) const;
 };
 
 // One controller parameter of AUTOSEAL_CONTROLLER_PARAMS (controller_config.h): valid values are
@@ -43,6 +48,14 @@ std::string controller_params_markdown();
 // use (unknown key, bad number, a value out of its range: named with the value and the range), so
 // a typo never goes unnoticed. `controller_keys`, if given, receives `file:line: key` for every
 // `controller.` key set (sealsim --firmware refuses them).
+// The simulated table's travel is the controller's travel setting, per axis: a config that sets
+// only one of `x.travel_mm` and `controller.travel_x_mm` (or the `y` pair) sets both; one that
+// sets both to different values, or a plant travel the controller cannot take (not a whole
+// number of mm inside controller.travel_x_mm's range), is refused with both keys, their lines and
+// values. Neither set: the controller's (default 500 x 400 mm) for both. Throws
+// std::runtime_error.
+void reconcile_travel(SimConfig& config);
+
 void load_sim_config(const std::string& path, SimConfig& config,
                      std::vector<std::string>* controller_keys = nullptr);
 // Same for text already in memory; `origin` names it in errors.
