@@ -150,6 +150,11 @@ Table set_up(const Options& opt, sim::SimConfig& config, sim::FaultPlan& plan) {
                                       sim::switch_fault_option_name(f.fault));
     }
   }
+  if (!opt.firmware.empty() && !plan.switch_faults.empty()) {
+    throw std::runtime_error(
+        "--switch-fault with a time (@S) needs the host core; with --firmware give the fault from "
+        "power-up (SWITCH=KIND)");
+  }
   if (!config.plant.limits && !faults.empty()) {
     throw std::runtime_error("--switch-fault: the plant's limits are off (limits = 0): it has no switches");
   }

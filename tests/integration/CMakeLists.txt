@@ -29,3 +29,9 @@ add_executable(path_plot_tests path_plot_test.cpp)
 target_link_libraries(path_plot_tests PRIVATE autoseal_sim_tools GTest::gtest_main)
 autoseal_warnings(path_plot_tests)
 gtest_discover_tests(path_plot_tests PROPERTIES TIMEOUT 60 LABELS integration)
+
+# sim::ControllerView from the wire and from the host core.
+add_executable(machine_view_tests machine_view_test.cpp)
+target_link_libraries(machine_view_tests PRIVATE autoseal_sim GTest::gtest_main)
+autoseal_warnings(machine_view_tests)
+gtest_discover_tests(machine_view_tests PROPERTIES TIMEOUT 60 LABELS integration)
