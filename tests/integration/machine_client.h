@@ -1,7 +1,8 @@
 // A raw-frame client for sealsim's pty, for the integration tests that prepare the machine
 // before a job: HOME, MOVE_TO and GET_STATUS frames encoded with common/'s messages, replies
 // decoded the same way, GET_STATUS every 10 ms of wall time (which also feeds the controller's
-// link watchdog). It clears HUPCL before it closes, as sealsend does, so the next open (the
+// link watchdog). A command is resent with its seq every 100 ms until the controller ACKs or
+// NAKs it, and CONNECT until a HELLO comes, so it works over sealsim's injected link faults. It clears HUPCL before it closes, as sealsend does, so the next open (the
 // sender's PtyLine) does not reset the board and the homing is kept. Not a sender: jobs go
 // through the real sender library.
 #pragma once
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
@@ -52,15 +54,33 @@ class MachineClient {
     return seq_;
   }
 
+  // A command: sent now and again every 100 ms (the same seq: a duplicate to the controller)
+  // until its ACK or NAK arrives, inside wait().
+  template <typename Message>
+  uint8_t command(const Message& m) {
+    const uint8_t seq = send(m);
+    pending_.assign(kMaxWireFrameSize + 1, 0);
+    pending_.resize(encode_message(m, seq, pending_.data() + 1, pending_.size() - 1) + 1);
+    pending_seq_ = seq;
+    last_resend_ = std::chrono::steady_clock::now();
+    return seq;
+  }
+
   // Polls until `done(status)` holds (true) or the NAK of `seq` or `timeout` (false).
   template <typename Done>
   bool wait(Done done, std::chrono::milliseconds timeout, uint8_t seq = 0) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     auto next_poll = std::chrono::steady_clock::now();
     while (std::chrono::steady_clock::now() < deadline) {
-      if (std::chrono::steady_clock::now() >= next_poll) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_poll) {
         send(GetStatusMsg{});
         next_poll += std::chrono::milliseconds(10);
+      }
+      if (now - last_resend_ >= std::chrono::milliseconds(100)) {
+        last_resend_ = now;
+        if (!hello_) send(ConnectMsg{});
+        if (!pending_.empty()) (void)!::write(fd_, pending_.data(), pending_.size());
       }
       pollfd p{fd_, POLLIN, 0};
       if (poll(&p, 1, 5) > 0) {
@@ -71,11 +91,16 @@ class MachineClient {
           StatusMsg s;
           HelloMsg h;
           NakMsg k;
+          AckMsg a;
           if (decode_message(decoder_, &s) == DecodeResult::kOk) status_ = s;
           if (decode_message(decoder_, &h) == DecodeResult::kOk) hello_ = h;
+          if (decode_message(decoder_, &a) == DecodeResult::kOk && a.acked_seq == pending_seq_) {
+            pending_.clear();
+          }
           if (decode_message(decoder_, &k) == DecodeResult::kOk) {
             nak_ = k;
-            if (seq != 0 && k.rejected_seq == seq) return false;
+            if (k.rejected_seq == pending_seq_ && k.reason != NakReason::kCorruptFrame) pending_.clear();
+            if (seq != 0 && k.rejected_seq == seq && k.reason != NakReason::kCorruptFrame) return false;
           }
         }
       }
@@ -92,7 +117,7 @@ class MachineClient {
 
   // HOME both axes; true once IDLE and homed. The controller's link watchdog is fed meanwhile.
   bool home(std::chrono::milliseconds timeout) {
-    const uint8_t seq = send(HomeMsg{kHomeX | kHomeY});
+    const uint8_t seq = command(HomeMsg{kHomeX | kHomeY});
     bool left_idle = false;
     return wait(
         [&](const StatusMsg& s) {
@@ -111,7 +136,7 @@ class MachineClient {
     const double cpm = counts_per_mm();
     const auto x = static_cast<int32_t>(std::lround(x_mm * cpm));
     const auto y = static_cast<int32_t>(std::lround(y_mm * cpm));
-    const uint8_t seq = send(MoveToMsg{x, y, 0});
+    const uint8_t seq = command(MoveToMsg{x, y, 0});
     return wait(
         [&](const StatusMsg& s) {
           return s.state == ControllerState::kIdle && std::abs(s.machine_x_counts - x) <= 0.1 * cpm &&
@@ -127,6 +152,9 @@ class MachineClient {
   std::optional<StatusMsg> status_;
   std::optional<HelloMsg> hello_;
   std::optional<NakMsg> nak_;
+  std::vector<uint8_t> pending_;  // the command's wire bytes until ACKed or NAKed
+  uint8_t pending_seq_ = 0;
+  std::chrono::steady_clock::time_point last_resend_{};
 };
 
 }  // namespace autoseal::testing

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -24,6 +25,7 @@ namespace {
 using autoseal::testing::MachineClient;
 using autoseal::testing::SealsimProcess;
 using namespace std::chrono_literals;
+using namespace autoseal;
 
 struct SealsimRun {
   int exit_code;
@@ -284,3 +286,88 @@ TEST(SealsimMachineHoming, HomingAndATravelMoveAreInTheMotionTraceWithTheToolOff
 }
 
 }  // namespace
+
+namespace {
+
+// What a HOME on a faulted switch ends in: the stats' fault name, the motion trace after it.
+struct FailedHoming {
+  std::string stats;
+  std::vector<MotionRow> rows;
+  std::optional<StatusMsg> status;
+};
+
+FailedHoming home_with(const std::string& fault, const std::string& name) {
+  const std::string motion = temp_path(name + ".csv");
+  const std::string link = temp_path(name + ".pty");
+  FailedHoming out;
+  SealsimProcess sim({"--speed", "20", "--seed", "11", "--switch-fault", fault, "--motion-trace",
+                      motion, "--link", link});
+  EXPECT_FALSE(sim.first_line(10s).empty());
+  {
+    MachineClient client(link);
+    EXPECT_TRUE(client.connect(5s));
+    const uint8_t seq = client.command(HomeMsg{kHomeX | kHomeY});
+    EXPECT_TRUE(client.wait([](const StatusMsg& s) { return s.state == ControllerState::kFault; },
+                            120s, seq))
+        << "HOME did not end in a fault";
+    // A little longer, so the trace shows the carriage after the fault.
+    client.wait([](const StatusMsg&) { return false; }, 300ms);
+    out.status = client.status();
+  }
+  sim.terminate();
+  EXPECT_EQ(sim.wait_exit(10s), 0);
+  out.stats = sim.output();
+  std::string header;
+  out.rows = read_motion(motion, &header);
+  return out;
+}
+
+// Motors off after the fault: the carriage does not move in the rows after it.
+void expect_still_after_fault(const std::vector<MotionRow>& rows) {
+  auto first = std::find_if(rows.begin(), rows.end(), [](const MotionRow& r) { return r.state == "FAULT"; });
+  ASSERT_NE(first, rows.end()) << "no FAULT row";
+  // The carriage may coast a little in the first 50 ms (motors off, not braked).
+  const auto settled = std::min(first + 5, rows.end() - 1);
+  for (auto r = settled; r != rows.end(); ++r) {
+    EXPECT_NEAR(r->x_mm, settled->x_mm, 0.01) << "at " << r->t_s;
+    EXPECT_NEAR(r->y_mm, settled->y_mm, 0.01) << "at " << r->t_s;
+  }
+}
+
+}  // namespace
+
+// Needs the core's homing. X-min never triggers: Y homes, then X seeks into the hard stop and
+// stalls: FAULT(HOMING_FAILED) X not found, motors off, within (travel + margin) / seek + 1 s of the
+// X seek's start.
+TEST(SealsimMachineHoming, ANeverTriggeringXMinFailsHomingNamingIt) {
+  const FailedHoming h = home_with("X-min=never", "never");
+  EXPECT_NE(h.stats.find("[homing failed: X-min switch not found within the travel plus the margin]"),
+            std::string::npos)
+      << h.stats;
+  ASSERT_TRUE(h.status.has_value());
+  EXPECT_EQ(h.status->fault, FaultCode::kHomingFailed);
+  EXPECT_EQ(h.status->fault_detail, static_cast<uint8_t>(HomingFailure::kXNotFound));
+  EXPECT_EQ(h.status->flags & kFlagHomed, 0);
+  expect_still_after_fault(h.rows);
+  double x_seek_start = -1, fault_at = -1;
+  for (const MotionRow& r : h.rows) {
+    if (x_seek_start < 0 && r.state == "HOMING" && r.x_mm < 250.0 - 0.05) x_seek_start = r.t_s;
+    if (fault_at < 0 && r.state == "FAULT") fault_at = r.t_s;
+  }
+  ASSERT_GE(x_seek_start, 0) << "X never moved";
+  EXPECT_LE(fault_at - x_seek_start, (500.0 + 20.0) / 15.0 + 1.0);
+  // It went into the X-min hard stop (-8 mm), never beyond.
+  double min_x = 1e9;
+  for (const MotionRow& r : h.rows) min_x = std::min(min_x, r.x_mm);
+  EXPECT_GE(min_x, -8.0 - 0.01);
+}
+
+// Needs the core's homing. Y-min stuck pressed: homing starts by moving off it and it never
+// releases: FAULT(HOMING_FAILED) Y stuck, motors off.
+TEST(SealsimMachineHoming, AStuckYMinFailsHomingNamingIt) {
+  const FailedHoming h = home_with("Y-min=stuck", "stuck");
+  EXPECT_NE(h.stats.find("[homing failed: Y-min switch did not release]"), std::string::npos) << h.stats;
+  ASSERT_TRUE(h.status.has_value());
+  EXPECT_EQ(h.status->fault_detail, static_cast<uint8_t>(HomingFailure::kYStuck));
+  expect_still_after_fault(h.rows);
+}
