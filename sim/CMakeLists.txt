@@ -39,12 +39,15 @@ add_executable(sealsim
   src/sealsim_main.cpp
   src/sealsim/code_trace.cpp
   src/sealsim/contour_tracker.cpp
+  src/sealsim/eeprom_store.cpp
   src/sealsim/fault_schedule.cpp
   src/sealsim/pacer.cpp
   src/sealsim/pty_link.cpp
   src/sealsim/run_stats.cpp
 )
-target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools autoseal_output_queue CLI11::CLI11)
+# autoseal_codes_file: its atomic_write.h, for the --eeprom file.
+target_link_libraries(sealsim PRIVATE autoseal_sim autoseal_sim_tools autoseal_output_queue
+  autoseal_codes_file CLI11::CLI11)
 if(TARGET autoseal_avr_machine)
   target_link_libraries(sealsim PRIVATE autoseal_avr_machine)
   target_compile_definitions(sealsim PRIVATE AUTOSEAL_HAVE_SIMAVR=1)

@@ -8,6 +8,7 @@ add_library(autoseal_core STATIC
   src/code_queue.cpp
   src/controller_endpoint.cpp
   src/controller_safety.cpp
+  src/controller_settings.cpp
   src/controller_states.cpp
   src/motion.cpp
 )

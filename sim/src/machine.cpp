@@ -52,6 +52,11 @@ class HostMachine final : public Machine {
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override { return m_.host_read(); }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
+  std::vector<uint8_t> eeprom() const override { return m_.eeprom(); }
+  void load_eeprom(const std::vector<uint8_t>& bytes) override {
+    m_.set_eeprom(bytes);
+    m_.reset(ResetCause::kSimulated);  // sealsim's start, again: nothing has run yet
+  }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));
   }

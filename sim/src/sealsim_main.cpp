@@ -31,6 +31,7 @@
 #endif
 #include "sealsim/code_trace.h"
 #include "sealsim/contour_tracker.h"
+#include "sealsim/eeprom_store.h"
 #include "sealsim/fault_schedule.h"
 #include "sealsim/pacer.h"
 #include "sealsim/pty_link.h"
@@ -55,6 +56,7 @@ struct Options {
   std::vector<std::string> plots;
   std::string config;
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
+  std::string eeprom;    // the EEPROM's file; "": the default path, "none": none
   double speed = 1.0;
   bool exit_after_job = false;
   bool no_reset_on_open = false;  // no DTR auto-reset of the board (pty_link.h's AutoReset)
@@ -105,6 +107,7 @@ int run(const Options& opt) {
   if (!opt.config.empty()) sim::load_sim_config(opt.config, config, &controller_keys);
   const uint64_t seed = opt.seed != 0 ? opt.seed : std::random_device{}();
   std::unique_ptr<sim::Machine> machine = make_machine(opt, config, controller_keys, seed);
+  sim::EepromStore eeprom(opt.eeprom, *machine);  // the saved settings, before the first step
 
   OutputQueue console(kConsoleQueueBytes);
   // The link exists before the path is announced, so a reader of the first line can use either.
@@ -162,6 +165,7 @@ int run(const Options& opt) {
     }
     link.to_controller(*machine, wall_dt, !finishing_since);
     machine->step();
+    eeprom.poll(*machine);
     link.to_host(*machine, wall_dt, !finishing_since);
     schedule.tick(*machine);
 
@@ -207,6 +211,7 @@ int run(const Options& opt) {
     pacer.wait_until_due(machine->elapsed_ms(), link.fd());
   }
   stats.finish();
+  eeprom.close(*machine);
 
   link.remove_symlink();
   trace.close();
@@ -254,6 +259,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--firmware", opt.firmware,
                  "Run this sealfw.elf in simavr as the controller (hardware in the loop)");
+  app.add_option("--eeprom", opt.eeprom,
+                 "File of the controller's EEPROM (its saved settings), read at start, written "
+                 "when a save completes and at exit; with --firmware the chip's own EEPROM "
+                 "(default: $XDG_STATE_HOME/autoseal/sealsim.eeprom, else "
+                 "~/.local/state/autoseal/sealsim.eeprom; `none`: no file)");
   app.add_option("--speed", opt.speed, "Simulated time runs K times faster than real time")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -1,6 +1,8 @@
 #include "autoseal/sim/sim_machine.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace autoseal::sim {
 
@@ -48,7 +50,7 @@ struct SimMachine::Board {
 
 SimMachine::SimMachine(const PlantParams& plant, const core::ControllerConfig& config,
                        uint32_t baud, uint64_t seed)
-    : controller_(rx_, tx_, config), plant_(plant), random_(seed), baud_(baud) {
+    : defaults_(config), controller_(rx_, tx_, config), plant_(plant), random_(seed), baud_(baud) {
   controller_.set_code_done_observer(&SimMachine::on_code_done, this);
   reset(ResetCause::kSimulated);
 }
@@ -70,8 +72,17 @@ void SimMachine::reset(ResetCause cause) {
   uint32_t id = 0;
   while (id == 0) id = static_cast<uint32_t>(random_());
   Board board{*this};
+  controller_.restore_defaults(defaults_);  // what a SET changed was in RAM: gone
   core::load_settings(board, controller_);
   controller_.boot(id, cause);
+}
+
+void SimMachine::set_eeprom(const std::vector<uint8_t>& bytes) {
+  if (bytes.size() != kEepromSize) {
+    throw std::invalid_argument("an EEPROM image of " + std::to_string(bytes.size()) +
+                                " bytes; the ATmega2560's has " + std::to_string(kEepromSize));
+  }
+  eeprom_ = bytes;
 }
 
 void SimMachine::host_write(const uint8_t* data, size_t size) {

@@ -136,6 +136,11 @@ void Controller::handle_frame(FrameStatus status) {
     case MessageType::kCodes:
       handle_codes(seq);
       return;
+    case MessageType::kGetSetting:
+    case MessageType::kSetSetting:
+    case MessageType::kSaveSettings:
+      handle_settings(type, seq);  // controller_settings.cpp
+      return;
     default:
       send_nak(seq, NakReason::kUnknownType);
       return;
@@ -236,6 +241,9 @@ void Controller::send(const Message& message) {
   send_frame(static_cast<uint8_t>(Message::kType), body, valid ? writer.size() : 0, valid);
 }
 
+// SETTING is sent from controller_settings.cpp.
+template void Controller::send<SettingMsg>(const SettingMsg& message);
+
 void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
   uint8_t wire[1 + kMaxWireFrameSize];
@@ -333,17 +341,11 @@ StatusMsg Controller::status() const {
   s.machine_y_counts = sample_.encoder_y;
   s.fault_detail = 0;
   s.inputs = static_cast<uint8_t>((sample_.switches & 0x0F) | (sample_.estop ? kInputEstop : 0));
-  s.flags = 0;
+  s.flags = settings_flags();
   s.settings_origin = settings_origin_;
   s.job_end = JobEnd::kNone;
   return s;
 }
-
-void Controller::load_settings(const uint8_t*) { settings_origin_ = SettingsOrigin::kDefaultsBlank; }
-
-bool Controller::settings_byte_due(uint16_t*, uint8_t*) const { return false; }
-
-void Controller::settings_byte_written() {}
 
 }  // namespace core
 }  // namespace autoseal

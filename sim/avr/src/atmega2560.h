@@ -4,9 +4,11 @@
 // Private to sim/avr/src; not the firmware's own register definitions (avr-libc has those).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 extern "C" {
+#include <avr_eeprom.h>
 #include <avr_ioport.h>
 #include <avr_uart.h>
 #include <sim_avr.h>
@@ -36,6 +38,7 @@ inline constexpr uint16_t kOcr4b = 0xAA;
 inline constexpr uint8_t kCom4a1 = 1u << 7;
 inline constexpr uint8_t kCom4b1 = 1u << 5;
 inline constexpr uint16_t kRamStart = 0x200;
+inline constexpr size_t kEepromSize = 4096;       // E2END + 1
 inline constexpr uint16_t kSpl = 0x5D;            // SPL, SPH follows
 inline constexpr uint16_t kReturnRegister = 24;   // r24: a bool result (avr-gcc ABI)
 

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "atmega2560.h"
 #include "elf_symbols.h"
@@ -172,6 +173,30 @@ void AvrMachine::reset(ResetCause cause) {
   to_controller_.clear();
   uart_xoff_ = false;
   read_outputs();
+}
+
+std::vector<uint8_t> AvrMachine::eeprom() const {
+  avr_eeprom_desc_t desc{};
+  desc.ee = nullptr;  // simavr then points it at its own bytes
+  desc.offset = 0;
+  desc.size = 0;
+  avr_ioctl(avr_, AVR_IOCTL_EEPROM_GET, &desc);
+  if (desc.ee == nullptr) return {};
+  return std::vector<uint8_t>(desc.ee, desc.ee + atmega2560::kEepromSize);
+}
+
+void AvrMachine::set_eeprom(const std::vector<uint8_t>& bytes) {
+  if (bytes.size() != atmega2560::kEepromSize) {
+    throw std::invalid_argument("an EEPROM image of " + std::to_string(bytes.size()) +
+                                " bytes; the ATmega2560's has " +
+                                std::to_string(atmega2560::kEepromSize));
+  }
+  std::vector<uint8_t> copy = bytes;  // simavr's descriptor takes a non-const pointer
+  avr_eeprom_desc_t desc{};
+  desc.ee = copy.data();
+  desc.offset = 0;
+  desc.size = static_cast<uint32_t>(copy.size());
+  avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &desc);
 }
 
 void AvrMachine::hang_main_loop() { avr_->pc = stop_program_address_; }

@@ -35,6 +35,8 @@ class FirmwareMachine final : public Machine {
     return bytes;
   }
   void set_estop(bool asserted) override { m_.set_estop(asserted); }
+  std::vector<uint8_t> eeprom() const override { return m_.eeprom(); }
+  void load_eeprom(const std::vector<uint8_t>& bytes) override { m_.set_eeprom(bytes); }
   void set_code_done(std::function<void(const core::CodeDone&)> fn) override {
     m_.set_code_done(std::move(fn));
   }

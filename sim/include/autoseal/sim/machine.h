@@ -73,6 +73,12 @@ class Machine {
   virtual std::vector<uint8_t> host_read() = 0;
 
   virtual void set_estop(bool asserted) = 0;
+
+  // The controller's EEPROM (the ATmega2560's 4 KiB, 0xFF blank), where its settings live.
+  virtual std::vector<uint8_t> eeprom() const = 0;
+  // Before the first step(): the EEPROM holds `bytes` (4096 of them, else std::invalid_argument)
+  // when the controller powers up, so it boots with the settings they hold.
+  virtual void load_eeprom(const std::vector<uint8_t>& bytes) = 0;
   virtual void set_code_done(std::function<void(const core::CodeDone&)> fn) = 0;
 
   virtual ControllerView view() const = 0;

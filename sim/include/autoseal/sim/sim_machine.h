@@ -34,6 +34,13 @@ class SimMachine {
   std::vector<uint8_t> host_read();
 
   void set_estop(bool asserted) { estop_ = asserted; }
+
+  // The board's EEPROM (the ATmega2560's 4 KiB, kEepromSize bytes; blank is 0xFF): the settings
+  // image the controller loads at boot and writes on SAVE_SETTINGS. It outlives reset(); new
+  // bytes take effect at the next one. set_eeprom throws std::invalid_argument for another size.
+  static constexpr size_t kEepromSize = 4096;
+  const std::vector<uint8_t>& eeprom() const { return eeprom_; }
+  void set_eeprom(const std::vector<uint8_t>& bytes);
   void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
 
   core::Controller& controller() { return controller_; }
@@ -52,6 +59,7 @@ class SimMachine {
 
   core::SerialRx rx_;
   core::SerialTx tx_;
+  core::ControllerConfig defaults_;  // the image's: what a reset brings back before the EEPROM's
   core::Controller controller_;
   Plant plant_;
   std::mt19937_64 random_;
@@ -63,7 +71,7 @@ class SimMachine {
   std::function<void(const core::CodeDone&)> code_done_;
   core::ActuatorCommand last_command_ = core::kMotorsOff;
   bool estop_ = false;
-  std::vector<uint8_t> eeprom_ = std::vector<uint8_t>(4096, 0xFF);  // the ATmega2560's 4 KiB
+  std::vector<uint8_t> eeprom_ = std::vector<uint8_t>(kEepromSize, 0xFF);
   uint64_t elapsed_ms_ = 0;
   uint32_t rx_overruns_ = 0;     // since construction
   uint32_t rx_overruns_at_boot_ = 0;  // the count at the last reset: STATUS reports since boot

@@ -4,7 +4,8 @@
 // often as the loop comes round (it drains the RX ring, answers frames and fills the TX ring).
 // One class (one object in the AVR's RAM, calls the compiler can inline), its parts in one file
 // per concern: controller_endpoint.cpp (protocol), controller_states.cpp (job states, boot),
-// controller_safety.cpp (the control tick and its limits), code_completion.cpp.
+// controller_safety.cpp (the control tick and its limits), code_completion.cpp,
+// controller_settings.cpp (the settings: GET/SET/SAVE_SETTINGS and the EEPROM image).
 #ifndef AUTOSEAL_CORE_CONTROLLER_H
 #define AUTOSEAL_CORE_CONTROLLER_H
 
@@ -49,29 +50,41 @@ class Controller {
  public:
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
   // no start-up code storing every member (~900 bytes of the AVR image).
+  // `config` is the image's defaults: what the settings are when the EEPROM holds none.
   constexpr Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
-      : rx_(rx),
-        tx_(tx),
-        config_(config),
-        counts_per_step_(config.counts_per_step()),
-        stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
-        link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
-        corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
-                                    kControlPeriodUs) {}
+      : rx_(rx), tx_(tx), config_(config) {
+    derive_config();
+  }
 
   // The settings image in the EEPROM (from kSettingsEepromAddress; the bytes below are the
   // board's, e.g. the Mega's boot counter): what load_settings() reads at boot and a
-  // SAVE_SETTINGS writes, a byte at a time (settings_byte_due).
+  // SAVE_SETTINGS writes, a byte at a time (settings_byte_due). Layout: 'A' 'S',
+  // AUTOSEAL_SETTINGS_LAYOUT_VERSION, the count, each setting as int32 little-endian in the
+  // list's order, then the CRC-16 (crc16.h) of all the bytes before it, little-endian.
   static constexpr uint16_t kSettingsEepromAddress = 16;
-  static constexpr uint16_t kSettingsImageSize = 4;
+  static constexpr uint16_t kSettingsHeaderSize = 4;
+  static constexpr uint16_t kSettingsImageSize =
+      kSettingsHeaderSize + 4 * static_cast<uint16_t>(kSettingsCount) + 2;
+  static constexpr uint8_t kSettingsMagic0 = 'A';
+  static constexpr uint8_t kSettingsMagic1 = 'S';
 
-  // Boot: the settings from the EEPROM image, or the defaults when it is blank or corrupt
-  // (settings_origin() says which). Before boot().
+  // Boot: the settings from the EEPROM image (kSettingsImageSize bytes), or the defaults when it
+  // is blank (its first two bytes 0xFF) or corrupt (magic, version, count, CRC, or a value out
+  // of range or failing in_range()); settings_origin() says which. The defaults are what the
+  // settings are when this is called: the constructor's on the AVR, whose C runtime
+  // re-initializes the object at every reset. A board whose Controller outlives its resets (the
+  // simulated one) calls restore_defaults() first. Before boot(); ends any save under way.
   void load_settings(const uint8_t* image);
+  // The settings back to `defaults` (what the RAM loses at a reset), before load_settings().
+  void restore_defaults(const ControllerConfig& defaults);
   // A SAVE_SETTINGS in progress: the next byte to write (core/board.h's run_settings_save).
   bool settings_byte_due(uint16_t* address, uint8_t* value) const;
   void settings_byte_written();
   SettingsOrigin settings_origin() const { return settings_origin_; }
+  // A save is under way (STATUS kFlagSettingsSaving).
+  bool settings_saving() const { return save_offset_ < kSettingsImageSize; }
+  // A setting was changed since the settings were loaded or saved (kFlagSettingsUnsaved).
+  bool settings_unsaved() const { return settings_unsaved_; }
 
   // Where the reset carry lives; by default inside this object, which suits a simulated board
   // whose Controller outlives its resets. Call before boot().
@@ -130,6 +143,24 @@ class Controller {
   DecodeResult empty_body_result() const;
   bool execute_command(uint8_t type, NakReason* reason);
   void handle_codes(uint8_t seq);
+  void handle_settings(uint8_t type, uint8_t seq);
+  bool set_setting(uint8_t id, int32_t value);
+  uint8_t settings_image_byte(uint16_t offset) const;
+  uint8_t settings_flags() const;
+  // A change of counts_per_rev, lead_um or step_um: positions in counts no longer mean what
+  // they did, so the machine is not homed any more.
+  void on_geometry_changed();
+
+  // Every cache computed from config_ (counts and ticks from the settings' units), here only, so
+  // the constructor and every settings change (load_settings, SET_SETTING) agree. A division
+  // costs ~600 AVR cycles: never per tick.
+  constexpr void derive_config() {
+    counts_per_step_ = config_.counts_per_step();
+    stall_limit_ticks_ = static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
+    link_timeout_ticks_ = static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs;
+    corrupt_nak_interval_ticks_ =
+        static_cast<uint32_t>(config_.corrupt_nak_interval_ms) * 1000u / kControlPeriodUs;
+  }
 
   void start_job(const StartMsg& start);
   void end_job();
@@ -152,11 +183,12 @@ class Controller {
   SerialRx& rx_;
   SerialTx& tx_;
   ControllerConfig config_;
-  uint16_t counts_per_step_;
-  // The config's times in control ticks, computed once (a division costs ~600 AVR cycles).
-  uint32_t stall_limit_ticks_;
-  uint32_t link_timeout_ticks_;
-  uint32_t corrupt_nak_interval_ticks_;
+  // Caches of config_ (derive_config()).
+  uint16_t counts_per_step_ = 0;
+  // The config's times in control ticks.
+  uint32_t stall_limit_ticks_ = 0;
+  uint32_t link_timeout_ticks_ = 0;
+  uint32_t corrupt_nak_interval_ticks_ = 0;
 
   FrameDecoder decoder_;
   CodeQueue queue_;
@@ -213,6 +245,11 @@ class Controller {
 
   // Settings.
   SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
+  bool settings_unsaved_ = false;
+  // A save: the image's next byte to write (kSettingsImageSize: none under way), and the CRC of
+  // the bytes before it. The image is serialized from config_ on the fly, never held in RAM.
+  uint16_t save_offset_ = kSettingsImageSize;
+  uint16_t save_crc_ = 0;
 
   // Reset carry.
   void save_carry();

@@ -67,6 +67,12 @@ class AvrMachine {
   std::vector<uint8_t> host_read();
 
   void set_estop(bool asserted);
+
+  // The chip's EEPROM (simavr's, 4096 bytes): kept across reset() and watchdog resets, as on
+  // the part. set_eeprom throws std::invalid_argument for another size; call it before the
+  // first step() for the image to boot with those bytes.
+  std::vector<uint8_t> eeprom() const;
+  void set_eeprom(const std::vector<uint8_t>& bytes);
   void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
 
   // A hung main loop: the CPU jumps into the C runtime's final endless loop with interrupts on.
