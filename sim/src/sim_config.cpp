@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <utility>
 #include <stdexcept>
 
 namespace autoseal::sim {
@@ -149,6 +150,29 @@ void parse_sim_config(std::string_view text, std::string_view origin, SimConfig&
        << ") / controller.lead_um (" << config.controller.lead_um << ") = " << cps
        << " is out of range: 1 .. 65535";
     throw std::runtime_error(os.str());
+  }
+  // The rest of core::in_range: the speeds in mm/s for this geometry, and the travel in counts.
+  const core::ControllerConfig& c = config.controller;
+  const std::pair<const char*, uint16_t> speeds[] = {
+      {"travel_speed_mm_s", c.travel_speed_mm_s},
+      {"jog_unhomed_mm_s", c.jog_unhomed_mm_s},
+      {"homing_seek_mm_s", c.homing_seek_mm_s},
+      {"homing_feed_mm_s", c.homing_feed_mm_s}};
+  for (const auto& [name, mm_s] : speeds) {
+    const uint32_t q8 = core::speed_q8_of_mm_s(mm_s, c);
+    if (q8 < 1 || q8 > static_cast<uint32_t>(core::kMaxSpeedQ8)) {
+      std::ostringstream os;
+      os << origin << ": controller." << name << " = " << mm_s << " mm/s is " << q8
+         << " Q8 counts per tick with controller.counts_per_rev = " << c.counts_per_rev
+         << " and controller.lead_um = " << c.lead_um << ": out of range 1 .. "
+         << core::kMaxSpeedQ8 << " (the servo's velocity clamp)";
+      throw std::runtime_error(os.str());
+    }
+  }
+  if (!core::consistent(c)) {
+    throw std::runtime_error(std::string(origin) +
+                             ": the longer travel plus controller.homing_margin_mm is more than "
+                             "2^30 counts with this counts_per_rev and lead_um");
   }
   if (const std::string error = plant_params_error(config.plant); !error.empty()) {
     throw std::runtime_error(std::string(origin) + ": " + error);

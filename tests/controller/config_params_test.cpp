@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "autoseal/core/controller_config.h"
 #include "autoseal/sim/sim_config.h"
@@ -70,17 +71,26 @@ TEST(ControllerParams, EachIsAcceptedAtBothEndsAndRefusedOutsideWithNameValueAnd
   for (const sim::ControllerParam& p : sim::controller_params()) {
     const std::string key = std::string("controller.") + p.name;
     for (double ok : {p.min, p.max}) {
+      // With one geometry key at an end of its range, the others must keep counts_per_step in
+      // 1..65535 and every mm/s speed inside 1..16384 Q8 counts per tick (core::consistent):
+      // the first of these geometries that does is the one the value is tried with.
+      const bool geometry = key == "controller.lead_um" || key == "controller.counts_per_rev" ||
+                            key == "controller.step_um";
+      const std::vector<std::string> preambles =
+          geometry ? std::vector<std::string>{"controller.counts_per_rev = 1000\ncontroller.step_um = 1000\ncontroller.lead_um = 1000\n",
+                                              "controller.step_um = 65535\ncontroller.lead_um = 65535\n",
+                                              "controller.counts_per_rev = 4\n"}
+                   : std::vector<std::string>{""};
+      std::string error = "no geometry tried";
       sim::SimConfig config;
-      // counts_per_step must stay 1..65535 while one geometry key is at an end of its range.
-      std::string text = key + " = " + number(ok);
-      if (key == "controller.lead_um" || key == "controller.counts_per_rev" ||
-          key == "controller.step_um") {
-        text = "controller.counts_per_rev = 1000\ncontroller.step_um = 1000\ncontroller.lead_um = 1000\n" + text;
+      for (const std::string& preamble : preambles) {
+        config = sim::SimConfig{};
+        error = load(preamble + key + " = " + number(ok), &config);
+        if (error.empty()) break;
       }
-      const std::string error = load(text, &config);
-      if (error.find("counts per step") != std::string::npos) continue;  // derived check, below
       EXPECT_EQ(error, "") << key << " = " << ok;
       EXPECT_EQ(field_value(config.controller, p.name), ok) << key;
+      EXPECT_TRUE(core::in_range(config.controller)) << key << " = " << ok;
     }
     for (double bad : {p.min - 1, p.max + 1, p.min + 0.5}) {
       if (bad == p.min + 0.5 && p.min == p.max) continue;
@@ -119,6 +129,23 @@ TEST(ControllerParams, CountsPerStepOutsideSixteenBitsIsRefusedAtTheLineThatMade
                  &wide)
                 .find("is out of range: 1 .. 65535"),
             std::string::npos);
+}
+
+TEST(ControllerParams, ASpeedOutsideTheServosClampForTheGeometryIsRefusedNamingIt) {
+  sim::SimConfig config;
+  // 20 mm/s at 65535 counts per 1 mm: 335 539 Q8 counts per tick, the clamp is 16384.
+  std::string error = load(
+      "controller.counts_per_rev = 65535\ncontroller.lead_um = 1000\ncontroller.step_um = 1000", &config);
+  EXPECT_NE(error.find("controller.travel_speed_mm_s = 20 mm/s is 335539 Q8 counts per tick"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("out of range 1 .. 16384"), std::string::npos) << error;
+  // 2 mm/s at 4 counts per 65.535 mm rounds to 0: the homing feed would never move.
+  sim::SimConfig slow;
+  error = load("controller.counts_per_rev = 4\ncontroller.lead_um = 65535\ncontroller.step_um = 65535",
+               &slow);
+  EXPECT_NE(error.find("mm/s is 0 Q8 counts per tick"), std::string::npos) << error;
+  EXPECT_FALSE(core::consistent(slow.controller));
 }
 
 TEST(PlantParams, ZeroWhereTheModelDividesIsRefusedWithTheRange) {
