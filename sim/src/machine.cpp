@@ -1,5 +1,8 @@
 #include "autoseal/sim/machine.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "autoseal/sim/sim_machine.h"
 
 namespace autoseal::sim {
@@ -42,8 +45,11 @@ namespace {
 class HostMachine final : public Machine {
  public:
   HostMachine(const PlantParams& plant, const core::ControllerConfig& config, uint32_t baud,
-              uint64_t seed)
-      : m_(plant, config, baud, seed) {}
+              uint64_t seed, double link_timeout_scale)
+      : m_(plant, config, baud, seed) {
+    const double q8 = std::clamp(std::round(link_timeout_scale * 256.0), 1.0, 65535.0);
+    m_.controller().set_link_timeout_scale_q8(static_cast<uint16_t>(q8));
+  }
 
   std::string description() const override { return "firmware core on the host"; }
   void step() override { m_.step(); }
@@ -89,8 +95,8 @@ class HostMachine final : public Machine {
 
 std::unique_ptr<Machine> make_host_machine(const PlantParams& plant,
                                            const core::ControllerConfig& config, uint32_t baud,
-                                           uint64_t seed) {
-  return std::make_unique<HostMachine>(plant, config, baud, seed);
+                                           uint64_t seed, double link_timeout_scale) {
+  return std::make_unique<HostMachine>(plant, config, baud, seed, link_timeout_scale);
 }
 
 }  // namespace autoseal::sim

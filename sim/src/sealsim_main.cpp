@@ -89,11 +89,10 @@ std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& c
   if (opt.plan.hang_at_index) {
     throw std::runtime_error("--hang-at-index needs --firmware: the host core has no watchdog");
   }
-  // The link watchdog faces the outside world: scaled by --speed so it stays 500 ms (or as
-  // configured) of wall-clock time for a sender that paces its heartbeats in real time.
-  const double scaled = config.controller.link_timeout_ms * opt.speed;
-  config.controller.link_timeout_ms = static_cast<uint16_t>(std::min(65535.0, std::round(scaled)));
-  return sim::make_host_machine(config.plant, config.controller, opt.baud, seed);
+  // The link watchdog faces the outside world: stretched by --speed so it stays 500 ms (or as
+  // set) of wall-clock time for a sender that paces its heartbeats in real time. The setting
+  // itself (what GET_SETTING and the EEPROM see) stays as it is.
+  return sim::make_host_machine(config.plant, config.controller, opt.baud, seed, opt.speed);
 }
 
 int run(const Options& opt) {

@@ -414,6 +414,16 @@ TEST(Settings, TheDefaultsAreTheConfigTheCoreWasBuiltWith) {
   EXPECT_EQ(hello_after_reset(rig).travel_x_mm, 300) << "an unsaved change is gone at a reset";
 }
 
+TEST(Settings, AStretchedLinkWatchdogLeavesTheSettingAsItIs) {
+  Rig rig;
+  rig.controller().set_link_timeout_scale_q8(5 * 256);  // sealsim --speed 5
+  EXPECT_EQ(get(rig, id_of(SettingId::link_timeout_ms)).value, 500);
+  save(rig);
+  EXPECT_EQ(hello_after_reset(rig).settings_origin, SettingsOrigin::kStored)
+      << "the saved image holds 500, inside 50 .. 2000";
+  EXPECT_EQ(rig.controller().config().link_timeout_ms, 500);
+}
+
 TEST(Settings, PutSettingStoresOnlyValuesInsideTheRange) {
   ControllerConfig c{};
   EXPECT_FALSE(core::put_setting(&c, id_of(SettingId::blend), 2));

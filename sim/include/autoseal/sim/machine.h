@@ -94,8 +94,11 @@ class Machine {
 };
 
 // The firmware core compiled for the host, on the simulated board (SimMachine).
+// `link_timeout_scale`: the controller's link watchdog stretched this many times
+// (Controller::set_link_timeout_scale_q8): sealsim's --speed, so it stays link_timeout_ms of wall
+// time for a sender that paces its heartbeats in real time.
 std::unique_ptr<Machine> make_host_machine(const PlantParams& plant,
                                            const core::ControllerConfig& config, uint32_t baud,
-                                           uint64_t seed);
+                                           uint64_t seed, double link_timeout_scale = 1.0);
 
 }  // namespace autoseal::sim

@@ -86,6 +86,14 @@ class Controller {
   // A setting was changed since the settings were loaded or saved (kFlagSettingsUnsaved).
   bool settings_unsaved() const { return settings_unsaved_; }
 
+  // A simulated board whose time runs K times faster than the host's clock (sealsim --speed K)
+  // stretches the link watchdog K times, so it stays link_timeout_ms of the host's time. K in Q8
+  // (256: 1, a real board's); the setting itself is unchanged. Kept across load_settings().
+  void set_link_timeout_scale_q8(uint16_t scale_q8) {
+    link_timeout_scale_q8_ = scale_q8;
+    derive_config();
+  }
+
   // Where the reset carry lives; by default inside this object, which suits a simulated board
   // whose Controller outlives its resets. Call before boot().
   void use_reset_carry(ResetCarry* carry) { carry_ = carry; }
@@ -158,6 +166,9 @@ class Controller {
     counts_per_step_ = config_.counts_per_step();
     stall_limit_ticks_ = static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
     link_timeout_ticks_ = static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs;
+    if (link_timeout_scale_q8_ != 256) {
+      link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
+    }
     corrupt_nak_interval_ticks_ =
         static_cast<uint32_t>(config_.corrupt_nak_interval_ms) * 1000u / kControlPeriodUs;
   }
@@ -189,6 +200,7 @@ class Controller {
   uint32_t stall_limit_ticks_ = 0;
   uint32_t link_timeout_ticks_ = 0;
   uint32_t corrupt_nak_interval_ticks_ = 0;
+  uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
 
   FrameDecoder decoder_;
   CodeQueue queue_;
