@@ -18,7 +18,7 @@ ExternalProject_Add(sealfw_image
   BUILD_BYPRODUCTS ${SEALFW_ELF})
 
 
-add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp)
+add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp settings_hil_test.cpp)
 target_link_libraries(hil_tests PRIVATE autoseal_avr_machine autoseal_test_host GTest::gtest_main)
 target_compile_definitions(hil_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_tests sealfw_image)
@@ -36,7 +36,8 @@ if(TARGET sealsend AND TARGET sealsim)
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(hil_sealsend_tests sealsend sealsim sealfw_image)
   autoseal_warnings(hil_sealsend_tests)
-  gtest_discover_tests(hil_sealsend_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
+  gtest_discover_tests(hil_sealsend_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil
+    ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 endif()
 
 # The firmware's figures for CI (scripts/test runs it); a bench, not a test.
@@ -45,3 +46,16 @@ target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_test_hos
 target_compile_definitions(hil_figures PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_figures sealfw_image)
 autoseal_warnings(hil_figures)
+
+# sealsim --firmware --eeprom: the chip's EEPROM kept in a file across sealsim runs (the same
+# test as tests/integration's, on the image).
+if(TARGET sealsim)
+  add_executable(hil_sealsim_settings_tests ${PROJECT_SOURCE_DIR}/tests/integration/sealsim_settings_test.cpp)
+  target_include_directories(hil_sealsim_settings_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
+  target_link_libraries(hil_sealsim_settings_tests PRIVATE autoseal_test_host GTest::gtest_main)
+  target_compile_definitions(hil_sealsim_settings_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
+    SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+  add_dependencies(hil_sealsim_settings_tests sealsim sealfw_image)
+  autoseal_warnings(hil_sealsim_settings_tests)
+  gtest_discover_tests(hil_sealsim_settings_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS hil)
+endif()

@@ -1,6 +1,3 @@
-# sealsim without --eeprom keeps its EEPROM file under $XDG_STATE_HOME: the build's, not the user's.
-set(AUTOSEAL_TEST_STATE_HOME "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/test-state")
-
 # Integration: the real sender library (tests/support's PtyLine) drives a real sealsim process
 # over its pty.
 add_executable(sealsim_integration_tests sealsim_pty_test.cpp)

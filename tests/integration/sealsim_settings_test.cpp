@@ -4,6 +4,7 @@
 // sealsim binary, a raw-frame client on its pty (tests/support's raw_frame_pty.h), wall time.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -36,13 +37,23 @@ std::string temp_path(const std::string& name) {
 
 constexpr uint8_t id_of(core::SettingId id) { return static_cast<uint8_t>(id); }
 
+// Built twice: for the host core (tests/integration) and, with SEALFW_ELF defined, for the
+// real image in simavr (tests/hil), whose --eeprom is the simulated chip's own EEPROM.
+std::vector<std::string> sealsim_argv(const std::string& link, const std::string& eeprom) {
+#ifdef SEALFW_ELF
+  return {SEALSIM_PATH, "--firmware", SEALFW_ELF, "--speed", "2", "--seed", "11", "--link", link,
+          "--eeprom", eeprom};
+#else
+  return {SEALSIM_PATH, "--speed", "5", "--seed", "11", "--link", link, "--eeprom", eeprom};
+#endif
+}
+
 // One sealsim run with `eeprom` as its --eeprom, served at `link`.
 class Sealsim {
  public:
   Sealsim(const std::string& eeprom, const std::string& name)
       : link_(temp_path(name + ".pty")),
-        child_({SEALSIM_PATH, "--speed", "5", "--seed", "11", "--link", link_, "--eeprom", eeprom},
-               temp_path(name + ".out"), temp_path(name + ".err")) {}
+        child_(sealsim_argv(link_, eeprom), temp_path(name + ".out"), temp_path(name + ".err")) {}
 
   // The pty, once sealsim has made its link (at most 10 s).
   bool wait_for_link() {
@@ -147,7 +158,12 @@ TEST(SealsimSettings, ACorruptFileGivesTheDefaultsAndSaysSo) {
   ASSERT_TRUE(pty.wait_for(&s, [](const StatusMsg&) { return true; }, 5s));
   EXPECT_EQ(s.settings_origin, SettingsOrigin::kDefaultsCorrupt);
   EXPECT_EQ(sim.stop(), 0);
-  EXPECT_EQ(read_file(eeprom), bytes) << "nothing saved, nothing written";
+  // (The image's boot counter, below the settings, may have changed: the chip's EEPROM as it is.)
+  const std::vector<uint8_t> after = read_file(eeprom);
+  ASSERT_EQ(after.size(), bytes.size());
+  const size_t at = core::Controller::kSettingsEepromAddress;
+  EXPECT_TRUE(std::equal(after.begin() + at, after.end(), bytes.begin() + at))
+      << "no save: the settings' bytes as they were";
 }
 
 TEST(SealsimSettings, AFileOfTheWrongSizeIsRefusedNamingIt) {

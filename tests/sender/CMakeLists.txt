@@ -31,5 +31,6 @@ if(TARGET sealsend AND TARGET sealsim)
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(sealsend_cli_tests sealsend sealsim)
   autoseal_warnings(sealsend_cli_tests)
-  gtest_discover_tests(sealsend_cli_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(sealsend_cli_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300
+    ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 endif()
