@@ -20,6 +20,7 @@ namespace core {
 
 static_assert(kMaxSpeedQ8 == AxisServo::kVelocityClampCounts * 256,
               "in_range()'s speed limit is the servo's velocity clamp");
+static_assert(kSettingBodySize == 3 + 4, "SETTING's body as handle_settings writes it");
 static_assert(kSettingsCount <= 255 && Controller::kSettingsImageSize <= 1024,
               "the settings image fits the count byte and the ATmega2560's EEPROM");
 
@@ -172,12 +173,13 @@ void Controller::handle_settings(uint8_t type, uint8_t seq) {
   if (decoder_.body_size() == expected) {
     reason = NakReason::kBadField;
     if (message == MessageType::kGetSetting) {
-      SettingMsg reply;
-      reply.request_seq = seq;
-      reply.id = body[0];
-      reply.settings_count = kSettingsCount;
-      if (get_setting(config_, body[0], &reply.value)) {
-        send(reply);
+      // SETTING's body (messages.h, SettingMsg): request_seq, id, settings_count, value LE.
+      int32_t value = 0;
+      if (get_setting(config_, body[0], &value)) {
+        uint8_t reply[kSettingBodySize] = {seq, body[0], kSettingsCount};
+        uint32_t bits = static_cast<uint32_t>(value);
+        for (uint8_t i = 3; i < kSettingBodySize; ++i, bits >>= 8) reply[i] = static_cast<uint8_t>(bits);
+        send_frame(static_cast<uint8_t>(MessageType::kSetting), reply, sizeof reply, true);
         return;
       }
     } else if (state_ != ControllerState::kIdle && state_ != ControllerState::kFault) {

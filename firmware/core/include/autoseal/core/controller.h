@@ -161,16 +161,16 @@ class Controller {
 
   // Every cache computed from config_ (counts and ticks from the settings' units), here only, so
   // the constructor and every settings change (load_settings, SET_SETTING) agree. A division
-  // costs ~600 AVR cycles: never per tick.
+  // costs ~600 AVR cycles: never per tick. Times in ms are ticks as they are (kControlPeriodUs
+  // is 1000, static_asserted in controller_config.h).
   constexpr void derive_config() {
     counts_per_step_ = config_.counts_per_step();
-    stall_limit_ticks_ = static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
-    link_timeout_ticks_ = static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs;
+    stall_limit_ticks_ = config_.stall_ms;
+    link_timeout_ticks_ = config_.link_timeout_ms;
     if (link_timeout_scale_q8_ != 256) {
       link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
     }
-    corrupt_nak_interval_ticks_ =
-        static_cast<uint32_t>(config_.corrupt_nak_interval_ms) * 1000u / kControlPeriodUs;
+    corrupt_nak_interval_ticks_ = config_.corrupt_nak_interval_ms;
   }
 
   void start_job(const StartMsg& start);
