@@ -2,6 +2,7 @@
 // pty in one sealsim process is there after a restart with the same file; a corrupt file gives
 // the defaults and says so; a file of the wrong size is refused before anything runs. The real
 // sealsim binary, a raw-frame client on its pty (tests/support's raw_frame_pty.h), wall time.
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -165,6 +166,40 @@ TEST(SealsimSettings, ACorruptFileGivesTheDefaultsAndSaysSo) {
   EXPECT_TRUE(std::equal(after.begin() + at, after.end(), bytes.begin() + at))
       << "no save: the settings' bytes as they were";
 }
+
+#ifndef SEALFW_ELF  // the file's place is sealsim's business, the same for both controllers
+// Saves one setting in a sealsim started with `eeprom_args` and the environment it inherits.
+void save_one_setting(const std::vector<std::string>& eeprom_args, const std::string& name) {
+  const std::string link = temp_path(name + ".pty");
+  std::vector<std::string> argv = {SEALSIM_PATH, "--speed", "5", "--link", link};
+  argv.insert(argv.end(), eeprom_args.begin(), eeprom_args.end());
+  Child child(argv, temp_path(name + ".out"), temp_path(name + ".err"));
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!std::filesystem::is_symlink(link) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  RawFramePty pty(link);
+  ASSERT_TRUE(pty.is_open()) << pty.error() << child.errors();
+  ASSERT_TRUE(acked(pty, pty.send(SetSettingMsg{id_of(core::SettingId::travel_x_mm), 470})));
+  ASSERT_TRUE(acked(pty, pty.send(SaveSettingsMsg{})));
+  StatusMsg s{};
+  ASSERT_TRUE(pty.wait_for(
+      &s, [](const StatusMsg& m) { return m.settings_origin == SettingsOrigin::kStored; }, 5s));
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(20s), 0) << child.errors();
+}
+
+TEST(SealsimSettings, TheDefaultFileIsUnderXdgStateHomeAndNoneKeepsNone) {
+  const std::string state = temp_path("state");
+  std::filesystem::remove_all(state);
+  ASSERT_EQ(setenv("XDG_STATE_HOME", state.c_str(), 1), 0);  // the children inherit it
+  save_one_setting({"--eeprom", "none"}, "none");
+  EXPECT_FALSE(std::filesystem::exists(state)) << "--eeprom none writes nothing";
+  save_one_setting({}, "default");
+  const std::string file = state + "/autoseal/sealsim.eeprom";
+  EXPECT_EQ(read_file(file).size(), 4096u) << file;
+}
+#endif
 
 TEST(SealsimSettings, AFileOfTheWrongSizeIsRefusedNamingIt) {
   const std::string eeprom = temp_path("short.eeprom");
