@@ -61,13 +61,14 @@ constexpr bool each_in_range(const ControllerConfig& c) {
       true;
 }
 
+constexpr uint16_t larger(uint16_t a, uint16_t b) { return a > b ? a : b; }
+constexpr uint16_t smaller(uint16_t a, uint16_t b) { return a < b ? a : b; }
+
 // For parameters each inside its range: the settings that the firmware converts together keep
 // its fixed point defined. counts_per_step 1..65535; every mm/s speed (travel, jog before
 // homing, both homing speeds) at least 1 and at most kMaxSpeedQ8 as Q8 counts per tick for
-// this geometry; travel plus homing margin representable in counts. (lead_um >= 100 there, so
-// the divisions are defined.)
-constexpr uint16_t larger(uint16_t a, uint16_t b) { return a > b ? a : b; }
-constexpr uint16_t smaller(uint16_t a, uint16_t b) { return a < b ? a : b; }
+// this geometry (checked for the slowest and the fastest); the longer travel plus the homing
+// margin below 2^30 counts. (lead_um >= 100 there, so the divisions are defined.)
 constexpr bool consistent(const ControllerConfig& c) {
   return counts_per_step_wide(c) >= 1 && counts_per_step_wide(c) <= 65535 &&
          speed_q8_of_mm_s(smaller(smaller(c.travel_speed_mm_s, c.jog_unhomed_mm_s),
