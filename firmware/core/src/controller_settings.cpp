@@ -21,8 +21,9 @@ namespace core {
 static_assert(kMaxSpeedQ8 == AxisServo::kVelocityClampCounts * 256,
               "in_range()'s speed limit is the servo's velocity clamp");
 static_assert(kSettingBodySize == 3 + 4, "SETTING's body as handle_settings writes it");
-static_assert(kSettingsCount <= 255 && Controller::kSettingsImageSize <= 1024,
-              "the settings image fits the count byte and the ATmega2560's EEPROM");
+static_assert(kSettingsCount <= 255 &&
+                  Controller::kSettingsEepromAddress + Controller::kSettingsImageSize <= 4096,
+              "the settings image fits the count byte and the ATmega2560's 4 KiB EEPROM");
 
 namespace {
 
@@ -143,7 +144,8 @@ void Controller::load_settings(const uint8_t* image) {
   if (image[0] != kSettingsMagic0 || image[1] != kSettingsMagic1 ||
       image[2] != AUTOSEAL_SETTINGS_LAYOUT_VERSION || image[3] != kSettingsCount ||
       crc16(image, kSettingsValuesEnd) !=
-          static_cast<uint16_t>(image[kSettingsValuesEnd] | image[kSettingsValuesEnd + 1] << 8)) {
+          static_cast<uint16_t>(image[kSettingsValuesEnd] |
+                                static_cast<uint16_t>(image[kSettingsValuesEnd + 1]) << 8)) {
     return;
   }
   ControllerConfig loaded = config_;
