@@ -96,16 +96,26 @@ TEST(HilSettings, ASavedSettingSurvivesAnImageReset) {
   EXPECT_EQ(h.settings_count, core::kSettingsCount);
   EXPECT_EQ(h.travel_x_mm, 500);
 
+  host.status();
+  const uint32_t before_settings = host.machine.cost().after_pass_cycles_max;
   ASSERT_TRUE(host.acked(host.send(SetSettingMsg{id_of(SettingId::travel_x_mm), 480})));
   ASSERT_TRUE(host.acked(host.send(SetSettingMsg{id_of(SettingId::homing_feed_mm_s), 3})));
   EXPECT_EQ(host.get(SettingId::travel_x_mm), 480);
   EXPECT_TRUE(host.status().flags & kFlagSettingsUnsaved);
+  const uint32_t before_save = host.machine.cost().after_pass_cycles_max;
   ASSERT_TRUE(host.acked(host.send(SaveSettingsMsg{})));
   StatusMsg done{};
   ASSERT_TRUE(host.wait_for(
       &done, [](const StatusMsg& s) { return s.settings_origin == SettingsOrigin::kStored; }))
       << "no STATUS saying the save completed";
   EXPECT_EQ(done.flags & (kFlagSettingsSaving | kFlagSettingsUnsaved), 0);
+  // A byte a pass: the control period was never late, and neither GET/SET nor the save made the
+  // longest stretch of a pass after its control tick (HELLO's or STATUS's, ~9000 cycles) longer
+  // by more than 1000 cycles (62 us).
+  const FirmwareCost cost = host.machine.cost();
+  EXPECT_EQ(cost.missed_ticks, 0u);
+  EXPECT_LE(cost.after_pass_cycles_max, before_settings + 1000)
+      << "before the settings: " << before_settings << ", before the save: " << before_save;
   // The image went into the chip's EEPROM, in the documented format.
   const std::vector<uint8_t> eeprom = host.machine.eeprom();
   ASSERT_EQ(eeprom.size(), 4096u);
