@@ -6,14 +6,8 @@
 #include <stddef.h>
 
 #include "autoseal/core/controller.h"
+#include "autoseal/core/flash_table.h"
 #include "autoseal/crc16.h"
-
-#ifdef __AVR__
-#include <avr/pgmspace.h>
-#define AUTOSEAL_FLASH PROGMEM
-#else
-#define AUTOSEAL_FLASH
-#endif
 
 namespace autoseal {
 namespace core {
@@ -83,11 +77,7 @@ const SettingRow kSettingRows[kSettingsCount] AUTOSEAL_FLASH = {
 
 SettingRow setting_row(uint8_t id) {
   SettingRow row;
-#ifdef __AVR__
-  memcpy_P(&row, &kSettingRows[id], sizeof row);
-#else
-  row = kSettingRows[id];
-#endif
+  flash_copy(&row, &kSettingRows[id], sizeof row);
   return row;
 }
 
