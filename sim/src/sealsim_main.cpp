@@ -32,6 +32,7 @@
 #endif
 #include "sealsim/code_trace.h"
 #include "sealsim/contour_tracker.h"
+#include "sealsim/eeprom_store.h"
 #include "sealsim/fault_schedule.h"
 #include "sealsim/motion_trace.h"
 #include "sealsim/pacer.h"
@@ -62,6 +63,7 @@ struct Options {
   std::vector<std::string> switch_faults;  // SWITCH=KIND[@S]
   std::string config;
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
+  std::string eeprom;    // the EEPROM's file; "": the default path, "none": none
   double speed = 1.0;
   bool exit_after_job = false;
   bool no_reset_on_open = false;  // no DTR auto-reset of the board (pty_link.h's AutoReset)
@@ -104,11 +106,10 @@ std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& c
   if (opt.plan.hang_at_index) {
     throw std::runtime_error("--hang-at-index needs --firmware: the host core has no watchdog");
   }
-  // The link watchdog faces the outside world: scaled by --speed so it stays 500 ms (or as
-  // configured) of wall-clock time for a sender that paces its heartbeats in real time.
-  const double scaled = config.controller.link_timeout_ms * opt.speed;
-  config.controller.link_timeout_ms = static_cast<uint16_t>(std::min(65535.0, std::round(scaled)));
-  return sim::make_host_machine(config.plant, config.controller, opt.baud, seed);
+  // The link watchdog faces the outside world: stretched by --speed so it stays 500 ms (or as
+  // set) of wall-clock time for a sender that paces its heartbeats in real time. The setting
+  // itself (what GET_SETTING and the EEPROM see) stays as it is.
+  return sim::make_host_machine(config.plant, config.controller, opt.baud, seed, opt.speed);
 }
 
 // The table as the options and the config say: limits on unless the config turns them off.
@@ -191,6 +192,7 @@ int run(Options opt) {
   const Table table = set_up(opt, config, opt.plan);
   const uint64_t seed = opt.seed != 0 ? opt.seed : std::random_device{}();
   std::unique_ptr<sim::Machine> machine = make_machine(opt, config, controller_keys, seed);
+  sim::EepromStore eeprom(opt.eeprom, *machine);  // the saved settings, before the first step
   const sim::ControllerView booted = machine->view();
   if (config.plant.limits && booted.travel_x_mm != 0 &&
       (booted.travel_x_mm != config.controller.travel_x_mm ||
@@ -281,6 +283,7 @@ int run(Options opt) {
     }
     link.to_controller(*machine, wall_dt, !finishing_since);
     machine->step();
+    eeprom.poll(*machine);
     link.to_host(*machine, wall_dt, !finishing_since);
     schedule.tick(*machine);
 
@@ -337,6 +340,7 @@ int run(Options opt) {
     pacer.wait_until_due(machine->elapsed_ms(), link.fd());
   }
   stats.finish();
+  eeprom.close(*machine);
 
   link.remove_symlink();
   trace.close();
@@ -416,6 +420,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--firmware", opt.firmware,
                  "Run this sealfw.elf in simavr as the controller (hardware in the loop)");
+  app.add_option("--eeprom", opt.eeprom,
+                 "File of the controller's EEPROM (its saved settings), read at start, written "
+                 "when a save completes and at exit; with --firmware the chip's own EEPROM "
+                 "(default: $XDG_STATE_HOME/autoseal/sealsim.eeprom, else "
+                 "~/.local/state/autoseal/sealsim.eeprom; `none`: no file)");
   app.add_option("--speed", opt.speed, "Simulated time runs K times faster than real time")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -5,7 +5,8 @@ target_link_libraries(sealsim_integration_tests PRIVATE autoseal_test_host GTest
 target_compile_definitions(sealsim_integration_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
 add_dependencies(sealsim_integration_tests sealsim)
 autoseal_warnings(sealsim_integration_tests)
-gtest_discover_tests(sealsim_integration_tests PROPERTIES TIMEOUT 300 LABELS integration)
+gtest_discover_tests(sealsim_integration_tests PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 
 # sealsim's --config refusals and --help, through the binary.
 add_executable(sealsim_config_tests sealsim_config_test.cpp)
@@ -13,7 +14,8 @@ target_link_libraries(sealsim_config_tests PRIVATE autoseal_sim GTest::gtest_mai
 target_compile_definitions(sealsim_config_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
 add_dependencies(sealsim_config_tests sealsim)
 autoseal_warnings(sealsim_config_tests)
-gtest_discover_tests(sealsim_config_tests PROPERTIES TIMEOUT 120 LABELS integration)
+gtest_discover_tests(sealsim_config_tests PROPERTIES TIMEOUT 120 LABELS integration
+  ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 
 # sealsim's simulated machine: the table options, the motion trace, the plot; homing and travel
 # moves (SealsimMachineHoming.*) need the core's homing.
@@ -22,7 +24,8 @@ target_link_libraries(sealsim_machine_tests PRIVATE autoseal_common GTest::gtest
 target_compile_definitions(sealsim_machine_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
 add_dependencies(sealsim_machine_tests sealsim)
 autoseal_warnings(sealsim_machine_tests)
-gtest_discover_tests(sealsim_machine_tests PROPERTIES TIMEOUT 120 LABELS integration)
+gtest_discover_tests(sealsim_machine_tests PROPERTIES TIMEOUT 120 LABELS integration
+  ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 
 # The --plot writer on its own.
 add_executable(path_plot_tests path_plot_test.cpp)
@@ -35,3 +38,13 @@ add_executable(machine_view_tests machine_view_test.cpp)
 target_link_libraries(machine_view_tests PRIVATE autoseal_sim GTest::gtest_main)
 autoseal_warnings(machine_view_tests)
 gtest_discover_tests(machine_view_tests PROPERTIES TIMEOUT 60 LABELS integration)
+
+# sealsim's --eeprom file across restarts: a raw-frame client (tests/support) on its pty.
+add_executable(sealsim_settings_tests sealsim_settings_test.cpp)
+# process.h: the sender tests' child-process helper (kill and reap on every path), reused.
+target_include_directories(sealsim_settings_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
+target_link_libraries(sealsim_settings_tests PRIVATE autoseal_test_host GTest::gtest_main)
+target_compile_definitions(sealsim_settings_tests PRIVATE SEALSIM_PATH="$<TARGET_FILE:sealsim>")
+add_dependencies(sealsim_settings_tests sealsim)
+autoseal_warnings(sealsim_settings_tests)
+gtest_discover_tests(sealsim_settings_tests PROPERTIES TIMEOUT 120 LABELS integration)

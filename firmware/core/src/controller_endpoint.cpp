@@ -139,6 +139,11 @@ void Controller::handle_frame(FrameStatus status) {
     case MessageType::kCodes:
       handle_codes(seq);
       return;
+    case MessageType::kGetSetting:
+    case MessageType::kSetSetting:
+    case MessageType::kSaveSettings:
+      handle_settings(type, seq);  // controller_settings.cpp
+      return;
     default:
       send_nak(seq, NakReason::kUnknownType);
       return;
@@ -352,17 +357,11 @@ StatusMsg Controller::status() const {
   if (homed()) flags = static_cast<uint8_t>(flags | kFlagHomed);
   if (valve_open_) flags = static_cast<uint8_t>(flags | kFlagValveOpen);
   if (nozzle_down_) flags = static_cast<uint8_t>(flags | kFlagNozzleDown);
-  s.flags = flags;  // the settings' flags: controller_settings.cpp
+  s.flags = static_cast<uint8_t>(flags | settings_flags());
   s.settings_origin = settings_origin_;
   s.job_end = job_end_;
   return s;
 }
-
-void Controller::load_settings(const uint8_t*) { settings_origin_ = SettingsOrigin::kDefaultsBlank; }
-
-bool Controller::settings_byte_due(uint16_t*, uint8_t*) const { return false; }
-
-void Controller::settings_byte_written() {}
 
 }  // namespace core
 }  // namespace autoseal

@@ -1,7 +1,7 @@
 // The controller's job state machine: boot (and the reset carry that reports the previous
 // session), START and its checks (homed, inside the travel, at the start), the commands PAUSE,
 // RESUME, ABORT and CLEAR_FAULT (from the host or the operator's buttons), the end of a job, the
-// latched fault, the nozzle output and the caches of the settings (derive_config). It does not parse frames (controller_endpoint.cpp) or move the carriage
+// latched fault and the nozzle output. It does not parse frames (controller_endpoint.cpp) or move the carriage
 // (controller_safety.cpp); it sets the state those parts read. One class with the other parts
 // (controller.h), split by concern into files.
 #include "autoseal/core/controller.h"
@@ -215,24 +215,6 @@ void Controller::set_nozzle(bool down) {
   if (nozzle_down_ != down) {
     nozzle_down_ = down;
     nozzle_tick_ = tick_;
-    status_pending_ = true;
-  }
-}
-
-void Controller::derive_config() {
-  counts_per_step_ = config_.counts_per_step();
-  stall_limit_ticks_ = static_cast<uint32_t>(config_.stall_ms) * 1000u / kControlPeriodUs;
-  link_timeout_ticks_ = static_cast<uint32_t>(config_.link_timeout_ms) * 1000u / kControlPeriodUs;
-  corrupt_nak_interval_ticks_ =
-      static_cast<uint32_t>(config_.corrupt_nak_interval_ms) * 1000u / kControlPeriodUs;
-  units_ = machine_units(config_);
-  if (geometry_counts_per_rev_ != config_.counts_per_rev || geometry_lead_um_ != config_.lead_um ||
-      geometry_step_um_ != config_.step_um) {
-    // Machine zero in counts means nothing in the new geometry.
-    homed_axes_ = 0;
-    geometry_counts_per_rev_ = config_.counts_per_rev;
-    geometry_lead_um_ = config_.lead_um;
-    geometry_step_um_ = config_.step_um;
     status_pending_ = true;
   }
 }

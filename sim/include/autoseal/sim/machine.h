@@ -102,6 +102,12 @@ class Machine {
   // Injects a fault into one of the plant's switches now (sealsim's --switch-fault ...@S).
   // Throws std::runtime_error where the machine cannot (the default).
   virtual void set_switch_fault(LimitSwitch which, SwitchFault fault);
+
+  // The controller's EEPROM (the ATmega2560's 4 KiB, 0xFF blank), where its settings live.
+  virtual std::vector<uint8_t> eeprom() const = 0;
+  // Before the first step(): the EEPROM holds `bytes` (4096 of them, else std::invalid_argument)
+  // when the controller powers up, so it boots with the settings they hold.
+  virtual void load_eeprom(const std::vector<uint8_t>& bytes) = 0;
   virtual void set_code_done(std::function<void(const core::CodeDone&)> fn) = 0;
 
   virtual ControllerView view() const = 0;
@@ -121,8 +127,11 @@ class Machine {
 };
 
 // The firmware core compiled for the host, on the simulated board (SimMachine).
+// `link_timeout_scale`: the controller's link watchdog stretched this many times
+// (Controller::set_link_timeout_scale_q8): sealsim's --speed, so it stays link_timeout_ms of wall
+// time for a sender that paces its heartbeats in real time.
 std::unique_ptr<Machine> make_host_machine(const PlantParams& plant,
                                            const core::ControllerConfig& config, uint32_t baud,
-                                           uint64_t seed);
+                                           uint64_t seed, double link_timeout_scale = 1.0);
 
 }  // namespace autoseal::sim

@@ -95,33 +95,49 @@ class Controller {
  public:
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
   // no start-up code storing every member (~900 bytes of the AVR image).
+  // `config` is the image's defaults: what the settings are when the EEPROM holds none.
   constexpr Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
-      : rx_(rx),
-        tx_(tx),
-        config_(config),
-        counts_per_step_(config.counts_per_step()),
-        stall_limit_ticks_(static_cast<uint32_t>(config.stall_ms) * 1000u / kControlPeriodUs),
-        link_timeout_ticks_(static_cast<uint32_t>(config.link_timeout_ms) * 1000u / kControlPeriodUs),
-        corrupt_nak_interval_ticks_(static_cast<uint32_t>(config.corrupt_nak_interval_ms) * 1000u /
-                                    kControlPeriodUs),
-        units_(machine_units(config)),
-        geometry_counts_per_rev_(config.counts_per_rev),
-        geometry_lead_um_(config.lead_um),
-        geometry_step_um_(config.step_um) {}
+      : rx_(rx), tx_(tx), config_(config) {
+    derive_config();
+  }
 
   // The settings image in the EEPROM (from kSettingsEepromAddress; the bytes below are the
   // board's, e.g. the Mega's boot counter): what load_settings() reads at boot and a
-  // SAVE_SETTINGS writes, a byte at a time (settings_byte_due).
+  // SAVE_SETTINGS writes, a byte at a time (settings_byte_due). Layout: 'A' 'S',
+  // AUTOSEAL_SETTINGS_LAYOUT_VERSION, the count, each setting as int32 little-endian in the
+  // list's order, then the CRC-16 (crc16.h) of all the bytes before it, little-endian.
   static constexpr uint16_t kSettingsEepromAddress = 16;
-  static constexpr uint16_t kSettingsImageSize = 4;
+  static constexpr uint16_t kSettingsHeaderSize = 4;
+  static constexpr uint16_t kSettingsImageSize =
+      kSettingsHeaderSize + 4 * static_cast<uint16_t>(kSettingsCount) + 2;
+  static constexpr uint8_t kSettingsMagic0 = 'A';
+  static constexpr uint8_t kSettingsMagic1 = 'S';
 
-  // Boot: the settings from the EEPROM image, or the defaults when it is blank or corrupt
-  // (settings_origin() says which). Before boot().
+  // Boot: the settings from the EEPROM image (kSettingsImageSize bytes), or the defaults when it
+  // is blank (its first two bytes 0xFF) or corrupt (magic, version, count, CRC, or a value out
+  // of range or failing in_range()); settings_origin() says which. The defaults are what the
+  // settings are when this is called: the constructor's on the AVR, whose C runtime
+  // re-initializes the object at every reset. A board whose Controller outlives its resets (the
+  // simulated one) calls restore_defaults() first. Before boot(); ends any save under way.
   void load_settings(const uint8_t* image);
+  // The settings back to `defaults` (what the RAM loses at a reset), before load_settings().
+  void restore_defaults(const ControllerConfig& defaults);
   // A SAVE_SETTINGS in progress: the next byte to write (core/board.h's run_settings_save).
   bool settings_byte_due(uint16_t* address, uint8_t* value) const;
   void settings_byte_written();
   SettingsOrigin settings_origin() const { return settings_origin_; }
+  // A save is under way (STATUS kFlagSettingsSaving).
+  bool settings_saving() const { return save_offset_ < kSettingsImageSize; }
+  // A setting was changed since the settings were loaded or saved (kFlagSettingsUnsaved).
+  bool settings_unsaved() const { return settings_unsaved_; }
+
+  // A simulated board whose time runs K times faster than the host's clock (sealsim --speed K)
+  // stretches the link watchdog K times, so it stays link_timeout_ms of the host's time. K in Q8
+  // (256: 1, a real board's); the setting itself is unchanged. Kept across load_settings().
+  void set_link_timeout_scale_q8(uint16_t scale_q8) {
+    link_timeout_scale_q8_ = scale_q8;
+    derive_config();
+  }
 
   // Where the reset carry lives; by default inside this object, which suits a simulated board
   // whose Controller outlives its resets. Call before boot().
@@ -191,11 +207,28 @@ class Controller {
   DecodeResult empty_body_result() const;
   bool execute_command(uint8_t type, NakReason* reason);
   void handle_codes(uint8_t seq);
+  void handle_settings(uint8_t type, uint8_t seq);
+  bool set_setting(uint8_t id, int32_t value);
+  uint8_t settings_image_byte(uint16_t offset) const;
+  uint8_t settings_flags() const;
+  // A change of counts_per_rev, lead_um or step_um: positions in counts no longer mean what
+  // they did, so the machine is not homed any more.
+  void on_geometry_changed();
 
-  // Recomputes every cache of config_ (counts_per_step_, the ticks, units_) after a setting
-  // changed; a change of the step geometry (counts_per_rev, lead_um, step_um) clears homed. The
-  // settings (controller_settings.cpp) call it after every accepted SET_SETTING or load.
-  void derive_config();
+  // Every cache computed from config_ (counts and ticks from the settings' units), here only, so
+  // the constructor and every settings change (load_settings, SET_SETTING) agree. A division
+  // costs ~600 AVR cycles: never per tick. Times in ms are ticks as they are (kControlPeriodUs
+  // is 1000, static_asserted in controller_config.h).
+  constexpr void derive_config() {
+    counts_per_step_ = config_.counts_per_step();
+    stall_limit_ticks_ = config_.stall_ms;
+    link_timeout_ticks_ = config_.link_timeout_ms;
+    if (link_timeout_scale_q8_ != 256) {
+      link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
+    }
+    corrupt_nak_interval_ticks_ = config_.corrupt_nak_interval_ms;
+    units_ = machine_units(config_);
+  }
 
   bool start_job(const StartMsg& start, NakReason* reason);
   void end_job();
@@ -257,12 +290,14 @@ class Controller {
   SerialRx& rx_;
   SerialTx& tx_;
   ControllerConfig config_;
-  uint16_t counts_per_step_;
-  // The config's times in control ticks, computed once (a division costs ~600 AVR cycles).
-  uint32_t stall_limit_ticks_;
-  uint32_t link_timeout_ticks_;
-  uint32_t corrupt_nak_interval_ticks_;
-  MachineUnits units_;
+  // Caches of config_ (derive_config()).
+  uint16_t counts_per_step_ = 0;
+  // The config's times in control ticks.
+  uint32_t stall_limit_ticks_ = 0;
+  uint32_t link_timeout_ticks_ = 0;
+  uint32_t corrupt_nak_interval_ticks_ = 0;
+  uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
+  MachineUnits units_ = {};
 
   FrameDecoder decoder_;
   CodeQueue queue_;
@@ -302,10 +337,6 @@ class Controller {
   uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
   int32_t zero_x_ = 0;      // encoder counts at machine zero
   int32_t zero_y_ = 0;
-  // The step geometry at the last derive_config(): homed is lost when it changes.
-  uint16_t geometry_counts_per_rev_;
-  uint16_t geometry_lead_um_;
-  uint16_t geometry_step_um_;
 
   // Travel moves (HOMING, MOVING, JOGGING).
   TravelMove travel_;
@@ -365,6 +396,11 @@ class Controller {
 
   // Settings.
   SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
+  bool settings_unsaved_ = false;
+  // A save: the image's next byte to write (kSettingsImageSize: none under way), and the CRC of
+  // the bytes before it. The image is serialized from config_ on the fly, never held in RAM.
+  uint16_t save_offset_ = kSettingsImageSize;
+  uint16_t save_crc_ = 0;
 
   // Reset carry.
   void save_carry();
