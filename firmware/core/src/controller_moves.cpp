@@ -29,9 +29,9 @@ constexpr uint16_t kSettleTicks = 1000;
 
 int32_t Controller::speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const {
   if (um_s == 0) return fastest_q8;
-  const uint32_t capped = um_s > 1000000u ? 1000000u : um_s;  // 1 m/s: above any setting
-  const uint64_t q8 = (static_cast<uint64_t>(capped) * units_.um_s_to_q8_q16) >> 16;
-  return q8 > static_cast<uint64_t>(fastest_q8) ? fastest_q8 : max32(1, static_cast<int32_t>(q8));
+  if (um_s >= units_.um_s_saturating) return fastest_q8;
+  const uint32_t q8 = (um_s * units_.um_s_to_q8_q16) >> 16;  // below 2^30 here
+  return q8 > static_cast<uint32_t>(fastest_q8) ? fastest_q8 : max32(1, static_cast<int32_t>(q8));
 }
 
 void Controller::begin_travel(ControllerState state) {

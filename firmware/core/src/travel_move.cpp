@@ -34,6 +34,15 @@ void TravelMove::hold(int32_t x, int32_t y) {
   minor_acc_ = 0;
   speed_q8_ = 0;
   minor_ratio_q15_ = 0;
+  x_ = x;
+  y_ = y;
+}
+
+void TravelMove::update_position() {
+  const int32_t major = origin_major_ + sign_major_ * (progress_q8_ >> 8);
+  const int32_t minor = origin_minor_ + sign_minor_ * minor_done_;
+  x_ = x_major_ ? major : minor;
+  y_ = x_major_ ? minor : major;
 }
 
 void TravelMove::start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t accel_q8,
@@ -120,6 +129,7 @@ void TravelMove::tick(bool stop) {
     minor_acc_ -= major_len_;
     ++minor_done_;
   }
+  update_position();
 }
 
 int32_t TravelMove::minor_velocity() const {

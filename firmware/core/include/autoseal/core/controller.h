@@ -62,18 +62,28 @@ struct MachineUnits {
   int32_t homing_backoff_counts;
   int32_t homing_pulloff_counts;
   int32_t homing_margin_counts;
-  uint64_t um_s_to_q8_q16;  // a wire speed in um/s times this, >> 16: Q8 counts per tick
+  uint32_t um_s_to_q8_q16;  // a wire speed in um/s times this, >> 16: Q8 counts per tick
+  uint32_t um_s_saturating;  // wire speeds from here on give the velocity clamp or more
 };
 
+// Unit conversions in 32 bits (avr-gcc's 64-bit division alone is ~1 KiB of flash), exact for
+// every setting in range: um <= 2e6, counts_per_rev and lead_um <= 65535.
 constexpr int32_t um_to_counts(const ControllerConfig& c, uint32_t um) {
-  return static_cast<int32_t>(static_cast<uint64_t>(um) * c.counts_per_rev / c.lead_um);
+  return static_cast<int32_t>((um / c.lead_um) * c.counts_per_rev +
+                              (um % c.lead_um) * c.counts_per_rev / c.lead_um);
 }
 constexpr int32_t mm_s_to_q8(const ControllerConfig& c, uint32_t mm_s) {
-  // mm/s = 1 um per tick: um * counts_per_rev / lead_um counts per tick, Q8.
-  return static_cast<uint64_t>(mm_s) * c.counts_per_rev * 256 / c.lead_um >
-                 static_cast<uint64_t>(ControllerParamRange::cruise_speed_q8_max)
+  // 1 mm/s = 1 um per tick: um * counts_per_rev / lead_um counts per tick, Q8 (below 2^31 for
+  // mm_s <= 100), at most the servo's velocity clamp.
+  return mm_s * c.counts_per_rev * 256u / c.lead_um >
+                 static_cast<uint32_t>(ControllerParamRange::cruise_speed_q8_max)
              ? ControllerParamRange::cruise_speed_q8_max
-             : static_cast<int32_t>(static_cast<uint64_t>(mm_s) * c.counts_per_rev * 256 / c.lead_um);
+             : static_cast<int32_t>(mm_s * c.counts_per_rev * 256u / c.lead_um);
+}
+// Q8 counts per tick of 1 um/s, in Q16: counts_per_rev / lead_um * 2^24 / 1000 (2^24 / 1000 =
+// 16777.2), at most 2^30.
+constexpr uint32_t um_s_to_q8_q16(const ControllerConfig& c) {
+  return static_cast<uint32_t>(c.counts_per_rev) * 16777u / c.lead_um;
 }
 constexpr MachineUnits machine_units(const ControllerConfig& c) {
   return MachineUnits{
@@ -88,7 +98,9 @@ constexpr MachineUnits machine_units(const ControllerConfig& c) {
       um_to_counts(c, c.homing_backoff_um),
       um_to_counts(c, c.homing_pulloff_um),
       um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u),
-      (static_cast<uint64_t>(c.counts_per_rev) << 24) / (static_cast<uint64_t>(c.lead_um) * 1000u)};
+      um_s_to_q8_q16(c),
+      // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
+      (uint32_t{1} << 30) / um_s_to_q8_q16(c)};
 }
 
 class Controller {

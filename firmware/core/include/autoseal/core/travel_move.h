@@ -36,10 +36,8 @@ class TravelMove {
   // The reference is at the target (and at rest).
   bool arrived() const { return progress_q8_ == length_q8_; }
   // Reference position, whole counts.
-  int32_t x() const { return x_major_ ? major_position() : minor_position(); }
-  int32_t y() const { return x_major_ ? minor_position() : major_position(); }
-  int32_t target_x() const { return x_major_ ? origin_major_ + sign_major_ * major_len_ : origin_minor_ + sign_minor_ * minor_len_; }
-  int32_t target_y() const { return x_major_ ? origin_minor_ + sign_minor_ * minor_len_ : origin_major_ + sign_major_ * major_len_; }
+  int32_t x() const { return x_; }
+  int32_t y() const { return y_; }
   // Reference minus `measured` in Q8 (clamped to +-2^22 counts), and the reference velocity in
   // Q8 counts per tick: the servo's inputs (AxisServo::update).
   int32_t error_x_q8(int32_t measured) const;
@@ -48,12 +46,13 @@ class TravelMove {
   int32_t velocity_y_q8() const { return x_major_ ? minor_velocity() : major_velocity(); }
 
  private:
-  int32_t major_position() const { return origin_major_ + sign_major_ * (progress_q8_ >> 8); }
-  int32_t minor_position() const { return origin_minor_ + sign_minor_ * minor_done_; }
+  void update_position();
   int32_t major_velocity() const { return sign_major_ * speed_q8_; }
   int32_t minor_velocity() const;
   bool fits(int32_t speed_q8, int32_t remaining_q8) const;
 
+  int32_t x_ = 0;  // the reference, whole counts
+  int32_t y_ = 0;
   bool x_major_ = true;
   int8_t sign_major_ = 0;
   int8_t sign_minor_ = 0;
