@@ -70,20 +70,17 @@ void Controller::homing_tick() {
   const int32_t y = sample_.encoder_y;
   const bool seeking = homing_phase_ == kSeek || homing_phase_ == kSeekBrake ||
                        homing_phase_ == kApproach || homing_phase_ == kApproachBrake;
-  if (seeking) {
+  const FaultCode fault = servo_fault(x, y);
+  if (fault != FaultCode::kNone) {
     // Blocked while seeking: the hard stop before any switch (a switch that never triggers).
-    const int32_t limit_q8 = config_.following_error_limit_counts * 256;
-    const bool blocked = magnitude_exceeds(servo_x_.error_q8(), limit_q8) ||
-                         magnitude_exceeds(servo_y_.error_q8(), limit_q8) ||
-                         stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_) ||
-                         stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_);
-    if (blocked) {
+    if (seeking) {
       homing_failed(false);
-      return;
+    } else {
+      enter_fault(fault);
     }
-  } else if (!check_servo_limits(x, y)) {
     return;
   }
+  if (state_ == ControllerState::kFault) return;
   if (travel_link_lost_) {
     if (!travel_.moving() && carriage_settled(x, y, INT32_MAX)) finish_travel();
     return;

@@ -12,12 +12,9 @@ namespace core {
 
 namespace {
 
-// A continuous jog's direction, its components shifted below 2^10 (the products below stay in
-// 32 bits); the direction barely changes.
-constexpr int32_t kJogDirectionLimit = 1024;
-// A continuous jog before homing runs this far at most (no soft limits yet; the hard limits and
-// the dead-man stop it): 2^21 counts.
-constexpr uint32_t kUnhomedJogRoom = uint32_t{1} << 21;
+// A continuous jog's far point, counts along its major axis (before homing there are no soft
+// limits: the hard limits and the dead-man stop it).
+constexpr int32_t kUnhomedJogRoom = int32_t{1} << 21;
 // Braking from the jog's speed to rest within this many ticks, so kJogStopMs holds.
 constexpr int32_t kJogBrakeTicks = 80;  // and 20 ms for the carriage to follow the reference
 static_assert(kJogDeadManMs + kJogBrakeTicks < kJogStopMs, "the jog brakes in time");
@@ -96,36 +93,23 @@ bool Controller::jog_target(const JogMsg& m, int32_t from_x, int32_t from_y, int
   int32_t dx = clamp32(m.dx_counts, -limit, limit);
   int32_t dy = clamp32(m.dy_counts, -limit, limit);
   if (toward_pressed_switch(dx, dy)) return false;
-  const bool homed_now = homed();
-  if (m.continuous == 0) {
-    *to_x = from_x + dx;
-    *to_y = from_y + dy;
-    if (!homed_now) return true;
-    const int32_t mx = *to_x - zero_x_;
-    const int32_t my = *to_y - zero_y_;
-    return mx >= 0 && mx <= units_.travel_x_counts && my >= 0 && my <= units_.travel_y_counts;
+  if (m.continuous != 0) {
+    // Far along the direction (2^21 counts on its major axis), then into the travel on each
+    // axis when homed: it stops at the soft limit, on the edge of the travel.
+    const int32_t scale = kUnhomedJogRoom / max32(1, max32(abs32(dx), abs32(dy)));
+    dx *= scale;
+    dy *= scale;
   }
-  while (magnitude_exceeds(dx, kJogDirectionLimit - 1) || magnitude_exceeds(dy, kJogDirectionLimit - 1)) {
-    dx = div_pow2<1>(dx);
-    dy = div_pow2<1>(dy);
+  int32_t x = from_x + dx - zero_x_;  // machine counts
+  int32_t y = from_y + dy - zero_y_;
+  if (homed()) {
+    const bool inside = x >= 0 && x <= units_.travel_x_counts && y >= 0 && y <= units_.travel_y_counts;
+    if (m.continuous == 0 && !inside) return false;
+    x = clamp32(x, 0, units_.travel_x_counts);
+    y = clamp32(y, 0, units_.travel_y_counts);
   }
-  // Room to the soft limit along each moving axis (homed), else a long way.
-  uint32_t room_x = kUnhomedJogRoom;
-  uint32_t room_y = kUnhomedJogRoom;
-  if (homed_now) {
-    const int32_t mx = from_x - zero_x_;
-    const int32_t my = from_y - zero_y_;
-    room_x = static_cast<uint32_t>(max32(0, dx > 0 ? units_.travel_x_counts - mx : mx));
-    room_y = static_cast<uint32_t>(max32(0, dy > 0 ? units_.travel_y_counts - my : my));
-  }
-  const uint32_t ax = magnitude32(dx);
-  const uint32_t ay = magnitude32(dy);
-  // The axis that reaches its limit first: room / |d| smallest (compared cross-multiplied).
-  const bool x_limits = ay == 0 || (ax != 0 && room_x * ay <= room_y * ax);
-  const uint32_t room = x_limits ? room_x : room_y;
-  const uint32_t along = x_limits ? ax : ay;
-  *to_x = from_x + (dx < 0 ? -1 : 1) * static_cast<int32_t>(ax * room / along);
-  *to_y = from_y + (dy < 0 ? -1 : 1) * static_cast<int32_t>(ay * room / along);
+  *to_x = x + zero_x_;
+  *to_y = y + zero_y_;
   return true;
 }
 

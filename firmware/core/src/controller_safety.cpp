@@ -132,22 +132,21 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
   return *ticks >= stall_limit_ticks_;
 }
 
-// Following error and stall of both servos: false (and the fault entered) when one trips.
-bool Controller::check_servo_limits(int32_t x, int32_t y) {
+// Following error and stall of both servos: the fault one of them trips, or kNone.
+FaultCode Controller::servo_fault(int32_t x, int32_t y) {
   const int32_t limit_q8 = config_.following_error_limit_counts * 256;
-  FaultCode fault = FaultCode::kNone;
-  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) {
-    fault = FaultCode::kFollowingErrorX;
-  } else if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) {
-    fault = FaultCode::kFollowingErrorY;
-  } else if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) {
-    fault = FaultCode::kStallX;
-  } else if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) {
-    fault = FaultCode::kStallY;
-  }
-  if (fault == FaultCode::kNone) return state_ != ControllerState::kFault;
-  enter_fault(fault);
-  return false;
+  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) return FaultCode::kFollowingErrorX;
+  if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) return FaultCode::kFollowingErrorY;
+  if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) return FaultCode::kStallX;
+  if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) return FaultCode::kStallY;
+  return FaultCode::kNone;
+}
+
+// False (and the fault entered) when a servo limit trips or the state is FAULT.
+bool Controller::check_servo_limits(int32_t x, int32_t y) {
+  const FaultCode fault = servo_fault(x, y);
+  if (fault != FaultCode::kNone) enter_fault(fault);
+  return state_ != ControllerState::kFault;
 }
 
 uint32_t Controller::soft_limit_end(uint32_t available_end) {

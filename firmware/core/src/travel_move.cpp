@@ -136,14 +136,9 @@ int32_t TravelMove::minor_velocity() const {
   return sign_minor_ * ((speed_q8_ * minor_ratio_q15_) >> 15);
 }
 
-int32_t TravelMove::error_x_q8(int32_t measured) const {
-  const int32_t behind = clamped_difference(x(), measured);
-  return behind * 256 + (x_major_ ? sign_major_ * (progress_q8_ & 0xFF) : 0);
-}
-
-int32_t TravelMove::error_y_q8(int32_t measured) const {
-  const int32_t behind = clamped_difference(y(), measured);
-  return behind * 256 + (x_major_ ? 0 : sign_major_ * (progress_q8_ & 0xFF));
+int32_t TravelMove::error_q8(int32_t reference, bool major, int32_t measured) const {
+  const int32_t behind = clamped_difference(reference, measured);
+  return behind * 256 + (major ? sign_major_ * (progress_q8_ & 0xFF) : 0);
 }
 
 }  // namespace core

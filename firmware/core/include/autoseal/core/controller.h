@@ -244,6 +244,7 @@ class Controller {
   // Safety additions (controller_safety.cpp).
   void check_limits(const SensorSample& in);
   void debounce_buttons(uint8_t raw);
+  FaultCode servo_fault(int32_t x, int32_t y);
   bool check_servo_limits(int32_t x, int32_t y);
   bool nozzle_settled() const { return tick_ - nozzle_tick_ >= config_.nozzle_settle_ms; }
   void set_nozzle(bool down);

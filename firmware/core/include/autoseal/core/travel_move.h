@@ -40,13 +40,14 @@ class TravelMove {
   int32_t y() const { return y_; }
   // Reference minus `measured` in Q8 (clamped to +-2^22 counts), and the reference velocity in
   // Q8 counts per tick: the servo's inputs (AxisServo::update).
-  int32_t error_x_q8(int32_t measured) const;
-  int32_t error_y_q8(int32_t measured) const;
+  int32_t error_x_q8(int32_t measured) const { return error_q8(x_, x_major_, measured); }
+  int32_t error_y_q8(int32_t measured) const { return error_q8(y_, !x_major_, measured); }
   int32_t velocity_x_q8() const { return x_major_ ? major_velocity() : minor_velocity(); }
   int32_t velocity_y_q8() const { return x_major_ ? minor_velocity() : major_velocity(); }
 
  private:
   void update_position();
+  int32_t error_q8(int32_t reference, bool major, int32_t measured) const;
   int32_t major_velocity() const { return sign_major_ * speed_q8_; }
   int32_t minor_velocity() const;
   bool fits(int32_t speed_q8, int32_t remaining_q8) const;
