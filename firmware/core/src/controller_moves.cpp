@@ -73,10 +73,7 @@ bool Controller::execute_move_to(const MoveToMsg& m, NakReason* reason) {
   *reason = NakReason::kNotHomed;
   if (!homed()) return false;
   *reason = NakReason::kOutsideTravel;
-  if (m.x_counts < 0 || m.x_counts > units_.travel_x_counts || m.y_counts < 0 ||
-      m.y_counts > units_.travel_y_counts) {
-    return false;
-  }
+  if (!inside_travel(m.x_counts, m.y_counts, false)) return false;
   const int32_t to_x = zero_x_ + m.x_counts;
   const int32_t to_y = zero_y_ + m.y_counts;
   if (toward_pressed_switch(to_x - sample_.encoder_x, to_y - sample_.encoder_y)) return false;
@@ -103,8 +100,7 @@ bool Controller::jog_target(const JogMsg& m, int32_t from_x, int32_t from_y, int
   int32_t x = from_x + dx - zero_x_;  // machine counts
   int32_t y = from_y + dy - zero_y_;
   if (homed()) {
-    const bool inside = x >= 0 && x <= units_.travel_x_counts && y >= 0 && y <= units_.travel_y_counts;
-    if (m.continuous == 0 && !inside) return false;
+    if (m.continuous == 0 && !inside_travel(x, y, false)) return false;
     x = clamp32(x, 0, units_.travel_x_counts);
     y = clamp32(y, 0, units_.travel_y_counts);
   }

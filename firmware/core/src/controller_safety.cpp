@@ -71,6 +71,12 @@ ActuatorCommand Controller::output(bool valve) const {
   return out;
 }
 
+__attribute__((noinline)) bool Controller::inside_travel(int32_t x, int32_t y, bool steps) const {
+  const int32_t max_x = steps ? units_.travel_x_steps : units_.travel_x_counts;
+  const int32_t max_y = steps ? units_.travel_y_steps : units_.travel_y_counts;
+  return x >= 0 && x <= max_x && y >= 0 && y <= max_y;
+}
+
 bool Controller::toward_pressed_switch(int32_t dx, int32_t dy) const {
   return (sample_.switches & toward_mask(dx, dy)) != 0;
 }
@@ -155,7 +161,7 @@ uint32_t Controller::soft_limit_end(uint32_t available_end) {
   while (limit_checked_index_ < available_end && soft_limit_index_ == UINT32_MAX) {
     const StepDelta d = delta_of(queue_.at(limit_checked_index_));
     const LatticePoint p = {limit_checked_point_.x + d.dx, limit_checked_point_.y + d.dy};
-    if (p.x < 0 || p.x > units_.travel_x_steps || p.y < 0 || p.y > units_.travel_y_steps) {
+    if (!inside_travel(p.x, p.y, true)) {
       soft_limit_index_ = limit_checked_index_;
       break;
     }

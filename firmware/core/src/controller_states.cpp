@@ -144,10 +144,7 @@ bool Controller::start_job(const StartMsg& start, NakReason* reason) {
   *reason = NakReason::kNotHomed;
   if (!homed()) return false;
   *reason = NakReason::kOutsideTravel;
-  if (start.start_x_steps < 0 || start.start_x_steps > units_.travel_x_steps ||
-      start.start_y_steps < 0 || start.start_y_steps > units_.travel_y_steps) {
-    return false;
-  }
+  if (!inside_travel(start.start_x_steps, start.start_y_steps, true)) return false;
   const int32_t cps = counts_per_step_;
   const int32_t origin_x = zero_x_ + start.start_x_steps * cps;
   const int32_t origin_y = zero_y_ + start.start_y_steps * cps;

@@ -68,11 +68,12 @@ struct MachineUnits {
 
 // Unit conversions in 32 bits (avr-gcc's 64-bit division alone is ~1 KiB of flash), exact for
 // every setting in range: um <= 2e6, counts_per_rev and lead_um <= 65535.
-constexpr int32_t um_to_counts(const ControllerConfig& c, uint32_t um) {
+// noinline: one copy when derive_config() computes them at run time.
+__attribute__((noinline)) constexpr int32_t um_to_counts(const ControllerConfig& c, uint32_t um) {
   return static_cast<int32_t>((um / c.lead_um) * c.counts_per_rev +
                               (um % c.lead_um) * c.counts_per_rev / c.lead_um);
 }
-constexpr int32_t mm_s_to_q8(const ControllerConfig& c, uint32_t mm_s) {
+__attribute__((noinline)) constexpr int32_t mm_s_to_q8(const ControllerConfig& c, uint32_t mm_s) {
   // 1 mm/s = 1 um per tick: um * counts_per_rev / lead_um counts per tick, Q8 (below 2^31 for
   // mm_s <= 100), at most the servo's velocity clamp.
   return mm_s * c.counts_per_rev * 256u / c.lead_um >
@@ -233,6 +234,8 @@ class Controller {
                   NakReason* reason) const;
   int32_t speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const;
   bool toward_pressed_switch(int32_t dx, int32_t dy) const;
+  // (x, y) inside [0, travel] in counts (steps: false) or lattice steps (true).
+  bool inside_travel(int32_t x, int32_t y, bool steps) const;
   ActuatorCommand run_travel();
   void finish_travel();
   void start_travel_axis(uint8_t axis, int32_t target, int32_t speed_q8);
