@@ -320,3 +320,45 @@ TEST(Jog, RelativeAndContinuousStopInsideTheTravelWhenHomed) {
 
 }  // namespace
 }  // namespace autoseal::test
+
+namespace autoseal::test {
+namespace {
+
+TEST(MachineUnits, TheSettingsInCountsAndQ8AreExactInThirtyTwoBits) {
+  const core::MachineUnits u = core::machine_units(core::ControllerConfig{});
+  EXPECT_EQ(u.travel_x_counts, 500 * 384);
+  EXPECT_EQ(u.travel_y_counts, 400 * 384);
+  EXPECT_EQ(u.travel_x_steps, 400);
+  EXPECT_EQ(u.travel_y_steps, 320);
+  EXPECT_EQ(u.travel_speed_q8, 20 * 384 * 256 / 1000);  // 20 um per tick
+  EXPECT_EQ(u.homing_pulloff_counts, 768);
+  // Other geometries against 64-bit arithmetic, the extremes of the ranges included.
+  for (const auto& [cpr, lead] : std::vector<std::pair<uint16_t, uint16_t>>{
+           {1920, 5000}, {4, 65535}, {65535, 100}, {4000, 2000}, {12345, 777}}) {
+    core::ControllerConfig c;
+    c.counts_per_rev = cpr;
+    c.lead_um = lead;
+    c.step_um = lead;  // counts_per_step = counts_per_rev, in range
+    c.travel_x_mm = 2000;
+    c.homing_backoff_um = 20000;
+    const core::MachineUnits v = core::machine_units(c);
+    EXPECT_EQ(v.travel_x_counts, static_cast<int64_t>(2000000) * cpr / lead) << cpr << " " << lead;
+    EXPECT_EQ(v.homing_backoff_counts, static_cast<int64_t>(20000) * cpr / lead);
+    const int64_t q8 = static_cast<int64_t>(c.travel_speed_mm_s) * cpr * 256 / lead;
+    EXPECT_EQ(v.travel_speed_q8, std::min<int64_t>(q8, 16384));
+  }
+}
+
+TEST(MoveTo, AtTheRequestedSpeed) {
+  Rig rig;
+  ASSERT_TRUE(rig.home());
+  const uint64_t t0 = rig.machine.elapsed_ms();
+  ASSERT_TRUE(rig.move_to(static_cast<int32_t>(10 * kCountsPerMm), 0, 5000));  // 10 mm at 5 mm/s
+  const double s = static_cast<double>(rig.machine.elapsed_ms() - t0) / 1000.0;
+  EXPECT_GT(s, 2.0);
+  EXPECT_LT(s, 2.6);
+  EXPECT_NEAR(rig.controller().machine_x_counts(), 3840, 12);
+}
+
+}  // namespace
+}  // namespace autoseal::test
