@@ -154,15 +154,19 @@ DecodeResult Controller::empty_body_result() const {
 void Controller::handle_command(uint8_t type, uint8_t seq) {
   // Length and fields first: a malformed retransmission is refused, not taken for a duplicate.
   DecodeResult r = DecodeResult::kOk;
-  StartMsg start = {};
-  HomeMsg home = {};
-  MoveToMsg move = {};
-  JogMsg jog = {};
+  // One of them per frame: a union keeps the AVR's stack frame small (offsets below 64 bytes
+  // address without pointer arithmetic).
+  union {
+    StartMsg start;
+    HomeMsg home;
+    MoveToMsg move;
+    JogMsg jog;
+  } m;
   switch (static_cast<MessageType>(type)) {
-    case MessageType::kStart: r = decode_message(decoder_, &start); break;
-    case MessageType::kHome: r = decode_message(decoder_, &home); break;
-    case MessageType::kMoveTo: r = decode_message(decoder_, &move); break;
-    case MessageType::kJog: r = decode_message(decoder_, &jog); break;
+    case MessageType::kStart: r = decode_message(decoder_, &m.start); break;
+    case MessageType::kHome: r = decode_message(decoder_, &m.home); break;
+    case MessageType::kMoveTo: r = decode_message(decoder_, &m.move); break;
+    case MessageType::kJog: r = decode_message(decoder_, &m.jog); break;
     case MessageType::kPause:
     case MessageType::kResume:
     case MessageType::kAbort:
@@ -181,10 +185,10 @@ void Controller::handle_command(uint8_t type, uint8_t seq) {
   NakReason reason = NakReason::kBadState;
   bool accepted = false;
   switch (static_cast<MessageType>(type)) {
-    case MessageType::kStart: accepted = start_job(start, &reason); break;
-    case MessageType::kHome: accepted = execute_home(home, &reason); break;
-    case MessageType::kMoveTo: accepted = execute_move_to(move, &reason); break;
-    case MessageType::kJog: accepted = execute_jog(jog, &reason); break;
+    case MessageType::kStart: accepted = start_job(m.start, &reason); break;
+    case MessageType::kHome: accepted = execute_home(m.home, &reason); break;
+    case MessageType::kMoveTo: accepted = execute_move_to(m.move, &reason); break;
+    case MessageType::kJog: accepted = execute_jog(m.jog, &reason); break;
     default: accepted = execute_command(type, &reason); break;
   }
   if (!accepted) {

@@ -76,16 +76,11 @@ bool Controller::execute_move_to(const MoveToMsg& m, NakReason* reason) {
   if (!inside_travel(m.x_counts, m.y_counts, false)) return false;
   const int32_t to_x = zero_x_ + m.x_counts;
   const int32_t to_y = zero_y_ + m.y_counts;
-  const int32_t dx = to_x - sample_.encoder_x;
-  const int32_t dy = to_y - sample_.encoder_y;
-  if (toward_pressed_switch(dx, dy)) return false;
-  // Longer than the generator's reach on an axis (11 m at the default geometry; only a geometry
-  // of hundreds of counts per um gets there): refused, never cut short.
+  if (toward_pressed_switch(to_x - sample_.encoder_x, to_y - sample_.encoder_y)) return false;
+  // A travel longer than the generator's reach (only a geometry of hundreds of counts per um
+  // gets there): refused, never cut short.
   *reason = NakReason::kBadField;
-  if (magnitude_exceeds(dx, TravelMove::kMaxLengthCounts) ||
-      magnitude_exceeds(dy, TravelMove::kMaxLengthCounts)) {
-    return false;
-  }
+  if (!units_.moves_fit) return false;
   begin_travel(ControllerState::kMoving);
   travel_.start(to_x, to_y, speed_q8_from_um_s(m.speed_um_s, units_.travel_speed_q8),
                 config_.accel_q8, config_.min_speed_q8);

@@ -21,19 +21,10 @@ int8_t sign_of(int32_t v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
 }  // namespace
 
 void TravelMove::hold(int32_t x, int32_t y) {
+  *this = TravelMove();
   x_major_ = true;
-  sign_major_ = 0;
-  sign_minor_ = 0;
   origin_major_ = x;
   origin_minor_ = y;
-  major_len_ = 0;
-  minor_len_ = 0;
-  length_q8_ = 0;
-  progress_q8_ = 0;
-  minor_done_ = 0;
-  minor_acc_ = 0;
-  speed_q8_ = 0;
-  minor_ratio_q15_ = 0;
   x_ = x;
   y_ = y;
 }

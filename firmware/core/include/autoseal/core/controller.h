@@ -64,6 +64,7 @@ struct MachineUnits {
   int32_t homing_margin_counts;
   uint32_t um_s_to_q8_q16;  // a wire speed in um/s times this, >> 16: Q8 counts per tick
   uint32_t um_s_saturating;  // wire speeds from here on give the velocity clamp or more
+  bool moves_fit;  // the travel within TravelMove's reach: any MOVE_TO inside it can be made
 };
 
 // Unit conversions in 32 bits (avr-gcc's 64-bit division alone is ~1 KiB of flash), exact for
@@ -101,7 +102,9 @@ constexpr MachineUnits machine_units(const ControllerConfig& c) {
       um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u),
       um_s_to_q8_q16(c),
       // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
-      (uint32_t{1} << 30) / um_s_to_q8_q16(c)};
+      (uint32_t{1} << 30) / um_s_to_q8_q16(c),
+      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u) <= TravelMove::kMaxLengthCounts / 2 &&
+          um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u) <= TravelMove::kMaxLengthCounts / 2};
 }
 
 class Controller {

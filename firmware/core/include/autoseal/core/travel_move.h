@@ -54,7 +54,7 @@ class TravelMove {
 
   int32_t x_ = 0;  // the reference, whole counts
   int32_t y_ = 0;
-  bool x_major_ = true;
+  bool x_major_ = false;  // every default 0: hold() clears the object in one loop
   int8_t sign_major_ = 0;
   int8_t sign_minor_ = 0;
   int32_t origin_major_ = 0;
@@ -67,8 +67,8 @@ class TravelMove {
   int32_t minor_acc_ = 0;     // the DDA's error term, 0..major_len_ - 1
   int32_t speed_q8_ = 0;      // along the major axis
   int32_t max_speed_q8_ = 0;  // the path speed and acceleration projected onto the major axis
-  int32_t accel_q8_ = 1;
-  int32_t min_speed_q8_ = 1;
+  int32_t accel_q8_ = 0;
+  int32_t min_speed_q8_ = 0;
   int32_t minor_ratio_q15_ = 0;  // minor / major, Q15
   int32_t brake_free_q8_ = 0;    // remaining distance above which any speed can still stop
 };
