@@ -20,7 +20,11 @@ int8_t sign_of(int32_t v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
 
 }  // namespace
 
-void TravelMove::hold(int32_t x, int32_t y) {
+// The methods keep `this` a pointer (noclone: no copy specialised to the one object's address),
+// so the AVR reaches the fields at small offsets from it, 2 bytes an access instead of 4.
+#define AUTOSEAL_TRAVEL_METHOD __attribute__((noinline, noclone))
+
+AUTOSEAL_TRAVEL_METHOD void TravelMove::hold(int32_t x, int32_t y) {
   *this = TravelMove();
   x_major_ = true;
   origin_major_ = x;
@@ -29,14 +33,14 @@ void TravelMove::hold(int32_t x, int32_t y) {
   y_ = y;
 }
 
-void TravelMove::update_position() {
+AUTOSEAL_TRAVEL_METHOD void TravelMove::update_position() {
   const int32_t major = origin_major_ + sign_major_ * (progress_q8_ >> 8);
   const int32_t minor = origin_minor_ + sign_minor_ * minor_done_;
   x_ = x_major_ ? major : minor;
   y_ = x_major_ ? minor : major;
 }
 
-void TravelMove::start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t accel_q8,
+AUTOSEAL_TRAVEL_METHOD void TravelMove::start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t accel_q8,
                        int32_t min_speed_q8) {
   const int32_t from_x = x();
   const int32_t from_y = y();
@@ -80,7 +84,7 @@ void TravelMove::start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t acc
   brake_free_q8_ = max_speed_q8_ * max_speed_q8_ / (2 * accel_q8_) + max_speed_q8_ + 1;
 }
 
-bool TravelMove::fits(int32_t speed_q8, int32_t remaining_q8) const {
+AUTOSEAL_TRAVEL_METHOD bool TravelMove::fits(int32_t speed_q8, int32_t remaining_q8) const {
   const int32_t rest = remaining_q8 - speed_q8;
   if (rest < 0) return false;
   if (rest >= brake_free_q8_) return true;
@@ -89,7 +93,7 @@ bool TravelMove::fits(int32_t speed_q8, int32_t remaining_q8) const {
          2u * static_cast<uint32_t>(accel_q8_) * static_cast<uint32_t>(rest);
 }
 
-void TravelMove::tick(bool stop) {
+AUTOSEAL_TRAVEL_METHOD void TravelMove::tick(bool stop) {
   if (arrived()) {
     speed_q8_ = 0;
     return;
@@ -123,11 +127,11 @@ void TravelMove::tick(bool stop) {
   update_position();
 }
 
-int32_t TravelMove::minor_velocity() const {
+AUTOSEAL_TRAVEL_METHOD int32_t TravelMove::minor_velocity() const {
   return sign_minor_ * ((speed_q8_ * minor_ratio_q15_) >> 15);
 }
 
-int32_t TravelMove::error_q8(int32_t reference, bool major, int32_t measured) const {
+AUTOSEAL_TRAVEL_METHOD int32_t TravelMove::error_q8(int32_t reference, bool major, int32_t measured) const {
   const int32_t behind = clamped_difference(reference, measured);
   return behind * 256 + (major ? sign_major_ * (progress_q8_ & 0xFF) : 0);
 }
