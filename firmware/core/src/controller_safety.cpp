@@ -71,6 +71,12 @@ ActuatorCommand Controller::output(bool valve) const {
   return out;
 }
 
+__attribute__((noinline)) bool Controller::inside_travel(int32_t x, int32_t y, bool steps) const {
+  const int32_t max_x = steps ? units_.travel_x_steps : units_.travel_x_counts;
+  const int32_t max_y = steps ? units_.travel_y_steps : units_.travel_y_counts;
+  return x >= 0 && x <= max_x && y >= 0 && y <= max_y;
+}
+
 bool Controller::toward_pressed_switch(int32_t dx, int32_t dy) const {
   return (sample_.switches & toward_mask(dx, dy)) != 0;
 }
@@ -132,22 +138,21 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
   return *ticks >= stall_limit_ticks_;
 }
 
-// Following error and stall of both servos: false (and the fault entered) when one trips.
-bool Controller::check_servo_limits(int32_t x, int32_t y) {
+// Following error and stall of both servos: the fault one of them trips, or kNone.
+FaultCode Controller::servo_fault(int32_t x, int32_t y) {
   const int32_t limit_q8 = config_.following_error_limit_counts * 256;
-  FaultCode fault = FaultCode::kNone;
-  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) {
-    fault = FaultCode::kFollowingErrorX;
-  } else if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) {
-    fault = FaultCode::kFollowingErrorY;
-  } else if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) {
-    fault = FaultCode::kStallX;
-  } else if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) {
-    fault = FaultCode::kStallY;
-  }
-  if (fault == FaultCode::kNone) return state_ != ControllerState::kFault;
-  enter_fault(fault);
-  return false;
+  if (magnitude_exceeds(servo_x_.error_q8(), limit_q8)) return FaultCode::kFollowingErrorX;
+  if (magnitude_exceeds(servo_y_.error_q8(), limit_q8)) return FaultCode::kFollowingErrorY;
+  if (stalled(&stall_ticks_x_, drive_x_, x, &stall_counts_x_)) return FaultCode::kStallX;
+  if (stalled(&stall_ticks_y_, drive_y_, y, &stall_counts_y_)) return FaultCode::kStallY;
+  return FaultCode::kNone;
+}
+
+// False (and the fault entered) when a servo limit trips or the state is FAULT.
+bool Controller::check_servo_limits(int32_t x, int32_t y) {
+  const FaultCode fault = servo_fault(x, y);
+  if (fault != FaultCode::kNone) enter_fault(fault);
+  return state_ != ControllerState::kFault;
 }
 
 uint32_t Controller::soft_limit_end(uint32_t available_end) {
@@ -156,7 +161,7 @@ uint32_t Controller::soft_limit_end(uint32_t available_end) {
   while (limit_checked_index_ < available_end && soft_limit_index_ == UINT32_MAX) {
     const StepDelta d = delta_of(queue_.at(limit_checked_index_));
     const LatticePoint p = {limit_checked_point_.x + d.dx, limit_checked_point_.y + d.dy};
-    if (p.x < 0 || p.x > units_.travel_x_steps || p.y < 0 || p.y > units_.travel_y_steps) {
+    if (!inside_travel(p.x, p.y, true)) {
       soft_limit_index_ = limit_checked_index_;
       break;
     }

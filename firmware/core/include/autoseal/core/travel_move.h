@@ -36,25 +36,25 @@ class TravelMove {
   // The reference is at the target (and at rest).
   bool arrived() const { return progress_q8_ == length_q8_; }
   // Reference position, whole counts.
-  int32_t x() const { return x_major_ ? major_position() : minor_position(); }
-  int32_t y() const { return x_major_ ? minor_position() : major_position(); }
-  int32_t target_x() const { return x_major_ ? origin_major_ + sign_major_ * major_len_ : origin_minor_ + sign_minor_ * minor_len_; }
-  int32_t target_y() const { return x_major_ ? origin_minor_ + sign_minor_ * minor_len_ : origin_major_ + sign_major_ * major_len_; }
+  int32_t x() const { return x_; }
+  int32_t y() const { return y_; }
   // Reference minus `measured` in Q8 (clamped to +-2^22 counts), and the reference velocity in
   // Q8 counts per tick: the servo's inputs (AxisServo::update).
-  int32_t error_x_q8(int32_t measured) const;
-  int32_t error_y_q8(int32_t measured) const;
+  int32_t error_x_q8(int32_t measured) const { return error_q8(x_, x_major_, measured); }
+  int32_t error_y_q8(int32_t measured) const { return error_q8(y_, !x_major_, measured); }
   int32_t velocity_x_q8() const { return x_major_ ? major_velocity() : minor_velocity(); }
   int32_t velocity_y_q8() const { return x_major_ ? minor_velocity() : major_velocity(); }
 
  private:
-  int32_t major_position() const { return origin_major_ + sign_major_ * (progress_q8_ >> 8); }
-  int32_t minor_position() const { return origin_minor_ + sign_minor_ * minor_done_; }
+  void update_position();
+  int32_t error_q8(int32_t reference, bool major, int32_t measured) const;
   int32_t major_velocity() const { return sign_major_ * speed_q8_; }
   int32_t minor_velocity() const;
   bool fits(int32_t speed_q8, int32_t remaining_q8) const;
 
-  bool x_major_ = true;
+  int32_t x_ = 0;  // the reference, whole counts
+  int32_t y_ = 0;
+  bool x_major_ = false;  // every default 0: hold() clears the object in one loop
   int8_t sign_major_ = 0;
   int8_t sign_minor_ = 0;
   int32_t origin_major_ = 0;
@@ -67,8 +67,8 @@ class TravelMove {
   int32_t minor_acc_ = 0;     // the DDA's error term, 0..major_len_ - 1
   int32_t speed_q8_ = 0;      // along the major axis
   int32_t max_speed_q8_ = 0;  // the path speed and acceleration projected onto the major axis
-  int32_t accel_q8_ = 1;
-  int32_t min_speed_q8_ = 1;
+  int32_t accel_q8_ = 0;
+  int32_t min_speed_q8_ = 0;
   int32_t minor_ratio_q15_ = 0;  // minor / major, Q15
   int32_t brake_free_q8_ = 0;    // remaining distance above which any speed can still stop
 };
