@@ -144,6 +144,8 @@ void parse_header_line(std::string_view line, std::size_t line_number, const std
     out.start_px = parser.point(key, value);
   } else if (key == "start_mm") {
     out.start_mm = parser.point(key, value);
+  } else if (key == "start_machine_mm") {
+    out.start_machine_mm = parser.point(key, value);
   } else if (key == "direction") {
     if (value == "cw") {
       out.direction = PathDirection::kClockwise;
@@ -296,6 +298,10 @@ std::string format_codes_file(const CodesFile& file) {
   }
   if (file.start_mm) {
     out << "# start_mm: " << format_number(file.start_mm->x) << ' ' << format_number(file.start_mm->y) << '\n';
+  }
+  if (file.start_machine_mm) {
+    out << "# start_machine_mm: " << format_number(file.start_machine_mm->x) << ' '
+        << format_number(file.start_machine_mm->y) << '\n';
   }
   if (file.direction) {
     out << "# direction: " << to_string(*file.direction) << '\n';

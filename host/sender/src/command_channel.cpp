@@ -8,7 +8,9 @@ namespace autoseal::sender {
 bool answered_by_ack(MessageType type) {
   return type == MessageType::kStart || type == MessageType::kPause ||
          type == MessageType::kResume || type == MessageType::kAbort ||
-         type == MessageType::kClearFault;
+         type == MessageType::kClearFault || type == MessageType::kHome ||
+         type == MessageType::kMoveTo || type == MessageType::kJog ||
+         type == MessageType::kSetSetting || type == MessageType::kSaveSettings;
 }
 
 void CommandChannel::retransmit(TimePoint now) {

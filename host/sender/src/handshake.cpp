@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "autoseal/sender/machine_session.h"
 #include "autoseal/sender/text_format.h"
 
 namespace autoseal::sender {
@@ -142,14 +143,14 @@ HandshakeStep Handshake::on_status(const StatusMsg& status, TimePoint now) {
       clear_fault_ = false;
       notice(Severity::kWarning, "clear_fault",
              format("the controller is in FAULT (%s); sending CLEAR_FAULT as asked",
-                    fault_description(status.fault, status.internal_fault)));
+                    fault_description(status.fault, status.internal_fault, status.fault_detail)));
       phase_ = Phase::kClearing;
       commands_.issue(ClearFaultMsg{}, now, options_.timing.prejob_command_timeout);
       return {};
     }
     HandshakeStep step;
     step.kind = Kind::kEnded;
-    step.ending = verdict_.fault_before_job(status.fault, status.internal_fault);
+    step.ending = verdict_.fault_before_job(status.fault, status.internal_fault, status.fault_detail);
     return step;
   }
   if (status.state == ControllerState::kIdle) {
@@ -211,6 +212,17 @@ HandshakeStep Handshake::on_clear_fault_acked(const AckMsg& ack, TimePoint now) 
 }
 
 HandshakeStep Handshake::on_refused(MessageType type, const NakMsg& nak, TimePoint now) {
+  if (type == MessageType::kStart &&
+      (nak.reason == NakReason::kNotHomed || nak.reason == NakReason::kNotAtStart ||
+       nak.reason == NakReason::kOutsideTravel)) {
+    HandshakeStep step;
+    step.kind = Kind::kEnded;
+    std::optional<MachineGeometry> geometry;
+    if (hello_) geometry = MachineGeometry::of(*hello_);
+    step.ending = verdict_.start_refused(nak.reason,
+                                         refusal_text(type, nak.reason, std::nullopt, geometry));
+    return step;
+  }
   if (nak.reason != NakReason::kBadState) return of_kind(Kind::kNotMine);
   if (type == MessageType::kStart && ++start_refusals_ <= 2) {
     notice(Severity::kWarning, "start_refused",

@@ -210,7 +210,15 @@ void StreamSession::request_pause(TimePoint now) {
 }
 
 void StreamSession::request_resume(TimePoint now) {
-  if (phase_ == Phase::kFinished || !want_paused_) return;
+  if (phase_ == Phase::kFinished) return;
+  if (operator_hold_ && !want_paused_) {
+    operator_hold_ = false;
+    need_resume_ = true;  // lifts the board's feed hold from here
+    notice(Severity::kInfo, "resume_requested", "resume requested (the board's feed hold)");
+    pump(now);
+    return;
+  }
+  if (!want_paused_) return;
   want_paused_ = false;
   notice(Severity::kInfo, "resume_requested", "resume requested");
   pump(now);

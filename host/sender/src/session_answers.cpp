@@ -135,11 +135,25 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
     case Phase::kStreaming:
       if (status.end_index == end) stream_.note_indices(status.next_index, status.done_index, now);
       if (status.state == ControllerState::kFault) {
-        finish(verdict_.fault(status.fault, status.internal_fault, "", stream_.tally()));
+        finish(verdict_.fault(status.fault, status.internal_fault, "", stream_.tally(),
+                              status.fault_detail));
         return;
       }
       if (stream_.done_index() >= end || status.state == ControllerState::kIdle) {
         decide_finished_job(now);
+        return;
+      }
+      if ((status.state == ControllerState::kHold || status.state == ControllerState::kStopping) &&
+          status.hold_reason == HoldReason::kOperator) {
+        // The board's feed hold: the operator resumes it there (cycle start), or with r here.
+        need_resume_ = false;
+        if (!operator_hold_) {
+          operator_hold_ = true;
+          notice(Severity::kWarning, "operator_hold",
+                 format("feed hold on the board: the controller holds at code %u; press cycle "
+                        "start on the board (or r) to continue, q to abort",
+                        status.done_index));
+        }
         return;
       }
       if ((status.state == ControllerState::kHold || status.state == ControllerState::kStopping) &&
@@ -188,13 +202,32 @@ void StreamSession::on_ack_msg(const AckMsg& ack, TimePoint now) {
     enter_finishing(now);
     return;
   }
+  if (ack.state == ControllerState::kRunning) {
+    if (operator_hold_) notice(Severity::kInfo, "resume", "resumed: the controller runs again");
+    operator_hold_ = false;
+    hold_reason_ = HoldReason::kNone;
+    if (paused_confirmed_ && !commands_.active()) {
+      // Our pause was lifted on the board (cycle start): follow it.
+      want_paused_ = false;
+      paused_confirmed_ = false;
+      notice(Severity::kInfo, "resume", "resumed with the board's cycle start button");
+    }
+    return;
+  }
   if ((ack.state == ControllerState::kHold || ack.state == ControllerState::kStopping) &&
-      !want_paused_ && !paused_confirmed_ && !commands_.active() && !need_resume_) {
-    need_resume_ = true;
-    notice(Severity::kWarning, "hold",
-           format("the controller holds at code %u without a pause from us (its link watchdog); "
-                  "sending RESUME",
-                  stream_.done_index()));
+      !want_paused_ && !paused_confirmed_ && !commands_.active() && !need_resume_ &&
+      !operator_hold_) {
+    if (hold_reason_ == HoldReason::kLinkLost) {
+      need_resume_ = true;
+      notice(Severity::kWarning, "hold",
+             format("the controller holds at code %u without a pause from us (its link "
+                    "watchdog); sending RESUME",
+                    stream_.done_index()));
+    } else {
+      // A hold we did not ask for: its watchdog (RESUME) or the board's feed hold (wait). The
+      // STATUS says which.
+      commands_.issue(GetStatusMsg{}, now, options_.timing.command_timeout);
+    }
   }
 }
 

@@ -33,7 +33,17 @@ Ending Verdict::job_over(const JobTally& tally, std::optional<ControllerState> s
   if (state == ControllerState::kFault) {
     const bool said = last_status && last_status->state == ControllerState::kFault;
     return fault(said ? last_status->fault : FaultCode::kNone,
-                 said ? last_status->internal_fault : InternalFault::kNone, "", tally);
+                 said ? last_status->internal_fault : InternalFault::kNone, "", tally,
+                 said ? last_status->fault_detail : 0);
+  }
+  if (last_status && last_status->job_end == JobEnd::kOperatorAbort &&
+      state == ControllerState::kIdle) {
+    outcome_.motors_off_confirmed = true;
+    outcome_.operator_abort = true;
+    return {ExitCode::kAborted,
+            format("aborted with the board's abort button after the codes below %u of %u were "
+                   "executed; motors off confirmed (controller IDLE). %s",
+                   tally.done_index, tally.end_index, resume_hint(tally).c_str())};
   }
   outcome_.motors_off_confirmed = state && motors_off(*state);
   return {ExitCode::kControllerFault,
@@ -43,14 +53,15 @@ Ending Verdict::job_over(const JobTally& tally, std::optional<ControllerState> s
 }
 
 Ending Verdict::fault(FaultCode fault_code, InternalFault internal, const std::string& context,
-                      const JobTally& tally) {
+                      const JobTally& tally, uint8_t detail) {
   outcome_.fault = fault_code;
   outcome_.internal_fault = internal;
+  outcome_.fault_detail = detail;
   outcome_.motors_off_confirmed = true;
   return {ExitCode::kControllerFault,
           format("controller FAULT: %s%s; its motors are off and the fault is latched. Codes "
                  "below %u executed. Remove the cause, then continue with --clear-fault. %s",
-                 fault_description(fault_code, internal), context.c_str(), tally.done_index,
+                 fault_description(fault_code, internal, detail), context.c_str(), tally.done_index,
                  resume_hint(tally).c_str())};
 }
 
@@ -83,14 +94,21 @@ Ending Verdict::port_failed(const std::string& reason, const JobTally& tally, bo
                  reason.c_str(), tally.done_index, resume_hint(tally).c_str())};
 }
 
-Ending Verdict::fault_before_job(FaultCode fault_code, InternalFault internal) {
+Ending Verdict::fault_before_job(FaultCode fault_code, InternalFault internal, uint8_t detail) {
   outcome_.fault = fault_code;
   outcome_.internal_fault = internal;
+  outcome_.fault_detail = detail;
   outcome_.motors_off_confirmed = true;
   return {ExitCode::kControllerFault,
           format("the controller is in FAULT (%s) before the job started; its motors are "
                  "off. Nothing was sent. Remove the cause, then run again with --clear-fault.",
-                 fault_description(fault_code, internal))};
+                 fault_description(fault_code, internal, detail))};
+}
+
+Ending Verdict::start_refused(NakReason reason, const std::string& text) {
+  outcome_.refusal = reason;
+  outcome_.motors_off_confirmed = true;  // START is accepted in IDLE only
+  return {ExitCode::kControllerFault, text + ". Nothing was executed."};
 }
 
 Ending Verdict::stopped_before_job(ExitCode code, const std::string& message,

@@ -39,6 +39,9 @@ struct CodesFile {
   std::optional<double> step_mm;
   std::optional<PointXY> start_px;
   std::optional<PointXY> start_mm;
+  // Where the path starts in machine coordinates (mm from machine zero, `start_machine_mm: X Y`):
+  // sealsend travels there before the job.
+  std::optional<PointXY> start_machine_mm;
   std::optional<PathDirection> direction;
   std::optional<std::size_t> count;  // as read; the writer always writes codes.size()
   std::optional<double> length_mm;

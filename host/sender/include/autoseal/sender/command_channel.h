@@ -1,5 +1,5 @@
 // The stop-and-wait command channel: at most one command (GET_STATUS, START, PAUSE, RESUME, ABORT,
-// CLEAR_FAULT) waits for its answer at a time. It retries the same frame (same seq) at the RTO,
+// CLEAR_FAULT, and the machine session's HOME, MOVE_TO, JOG and settings messages) waits for its answer at a time. It retries the same frame (same seq) at the RTO,
 // but at least eight times within the command's window however far the RTO has backed off, gives
 // up at the end of the window, takes the first answer naming the command and no later one, and
 // reissues a command with a fresh seq and a fresh window. It is not the meaning of the commands:
@@ -18,7 +18,7 @@
 
 namespace autoseal::sender {
 
-// Whether a command is answered by an ACK (GET_STATUS is answered by a STATUS).
+// Whether a command is answered by an ACK (GET_STATUS by a STATUS, GET_SETTING by a SETTING).
 bool answered_by_ack(MessageType type);
 
 class CommandChannel {

@@ -56,7 +56,8 @@ class Handshake {
   HandshakeStep on_start_acked(const AckMsg& ack, TimePoint now);
   HandshakeStep on_stale_job_aborted(const AckMsg& ack, TimePoint now);
   HandshakeStep on_clear_fault_acked(const AckMsg& ack, TimePoint now);
-  // A NAK refusing `type`: START or CLEAR_FAULT refused in BAD_STATE; kNotMine otherwise.
+  // A NAK refusing `type`: START refused as NOT_HOMED, NOT_AT_START or OUTSIDE_TRAVEL (the
+  // run ends, named), START or CLEAR_FAULT refused in BAD_STATE; kNotMine otherwise.
   HandshakeStep on_refused(MessageType type, const NakMsg& nak, TimePoint now);
   // The handshake's command `name` went unanswered for its whole window.
   HandshakeStep on_gave_up(const char* name) const;

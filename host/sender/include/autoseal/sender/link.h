@@ -76,6 +76,9 @@ class Link {
   FrameEpoch& epoch() { return epoch_; }
   const FrameEpoch& epoch() const { return epoch_; }
   TimePoint last_tx() const { return last_tx_; }
+  // The seq the next frame gets: a later session on the same port continues from it, so the
+  // controller never takes its first command for a repeat of this one's last.
+  uint8_t next_seq() const { return next_seq_; }
 
  private:
   void write_frame(std::span<const uint8_t> frame, uint8_t type, uint8_t seq, TimePoint now);

@@ -67,6 +67,7 @@ class StreamSession {
   const std::optional<HelloMsg>& hello() const { return handshake_.hello(); }
   const std::optional<StatusMsg>& last_status() const { return last_status_; }
   uint32_t end_index() const { return stream_.end_index(); }
+  uint8_t next_seq() const { return link_.next_seq(); }  // for a session after this one
 
  private:
   void receive_byte(uint8_t byte, TimePoint now);
@@ -127,6 +128,7 @@ class StreamSession {
   bool want_paused_ = false;
   bool paused_confirmed_ = false;
   bool need_resume_ = false;   // the controller held on its own (link lost): RESUME
+  bool operator_hold_ = false; // the board's feed hold: the operator resumes it
   int abort_requests_ = 0;
 
   double quality_ = 1.0;

@@ -43,7 +43,8 @@ struct Job {
 
 // Times the session works with. The defaults are the protocol's; tests shorten some.
 struct SessionTiming {
-  Duration connect_probe_after = std::chrono::milliseconds(1000);  // then CONNECT
+  // Then CONNECT; 0 on a port this run already talked through (no reset on open: ask at once).
+  Duration connect_probe_after = std::chrono::milliseconds(1000);
   Duration connect_probe_interval = std::chrono::milliseconds(250);  // 8 tries before the timeout
   Duration connect_timeout = std::chrono::milliseconds(3000);      // no HELLO: nobody there
   Duration heartbeat_interval = std::chrono::milliseconds(100);
@@ -135,6 +136,9 @@ struct Outcome {
   bool motors_off_confirmed = false;
   std::optional<FaultCode> fault;
   InternalFault internal_fault = InternalFault::kNone;  // FAULT(INTERNAL)'s sub-reason
+  uint8_t fault_detail = 0;      // StatusMsg::fault_detail: the switch, the homing failure
+  std::optional<NakReason> refusal;  // START refused (NOT_HOMED, NOT_AT_START, OUTSIDE_TRAVEL)
+  bool operator_abort = false;   // the board's abort button ended the job
   std::optional<uint32_t> new_session_id;  // after a reset
 };
 

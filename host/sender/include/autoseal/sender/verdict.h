@@ -40,12 +40,13 @@ class Verdict {
   static std::string resume_hint(const JobTally& tally);
 
   // The job looks over (every code done, or the controller idle or in FAULT, or no final STATUS):
-  // done, the controller's fault, or a job left without a fault.
+  // done, the controller's fault, the board's abort button (exit 130), or a job left without a
+  // fault.
   Ending job_over(const JobTally& tally, std::optional<ControllerState> state,
                   const std::optional<StatusMsg>& last_status);
   // The controller is in FAULT during the job: its motors are off, the fault latched.
   Ending fault(FaultCode fault, InternalFault internal, const std::string& context,
-               const JobTally& tally);
+               const JobTally& tally, uint8_t detail = 0);
   // A frame from another session arrived during the job. `exact_done`, the old session's done
   // index from the rebooted controller's HELLO, is taken when it is plausible; then
   // tally.done_index becomes it.
@@ -55,7 +56,9 @@ class Verdict {
   // ABORT waited for its answer.
   Ending port_failed(const std::string& reason, const JobTally& tally, bool aborting) const;
   // The controller is in FAULT when the handshake asks; nothing was sent.
-  Ending fault_before_job(FaultCode fault, InternalFault internal);
+  Ending fault_before_job(FaultCode fault, InternalFault internal, uint8_t detail = 0);
+  // START refused for a reason of the machine (not homed, not at the start, outside the travel).
+  Ending start_refused(NakReason reason, const std::string& text);
   // A reason to stop before any START went out: nothing to abort.
   Ending stopped_before_job(ExitCode code, const std::string& message,
                             std::optional<ControllerState> state);
