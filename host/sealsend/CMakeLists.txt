@@ -18,6 +18,8 @@ add_executable(sealsend
   src/main.cpp
   src/dry_run.cpp
   src/job_runner.cpp
+  src/jog_terminal.cpp
+  src/machine_commands.cpp
   src/reporter.cpp
 )
 target_link_libraries(sealsend PRIVATE
@@ -26,5 +28,5 @@ target_link_libraries(sealsend PRIVATE
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
 # inside Boost.Asio's scheduler after inlining; only these two translation units include them.
-set_source_files_properties(src/main.cpp src/job_runner.cpp PROPERTIES
+set_source_files_properties(src/main.cpp src/job_runner.cpp src/machine_commands.cpp src/jog_terminal.cpp PROPERTIES
   COMPILE_OPTIONS -Wno-null-dereference)

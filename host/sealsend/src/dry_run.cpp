@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
+#include "autoseal/sender/text_format.h"
 
 namespace autoseal::sealsend {
 
@@ -46,11 +48,37 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
   const std::vector<DirectionCode> job_codes(file.codes.begin() + first, file.codes.end());
   const double length_mm = path_length_mm(job_codes, step_mm);
 
+  // The machine frame with the parameter list's defaults (and the file's step).
+  sender::MachineGeometry geometry = sender::MachineGeometry::defaults();
+  if (file.step_mm) geometry.step_um = static_cast<uint16_t>(std::lround(*file.step_mm * 1000.0));
+  std::optional<sender::LatticeStart> start;
+  std::optional<sender::TravelExit> exit;
+  sender::LatticePoint first_point{};
+  if (options.start) {
+    start = sender::round_to_lattice(geometry, *options.start);
+    first_point = sender::position_before(file.codes, 0, first, start->steps);
+    exit = sender::first_exit_from_travel(geometry, file.codes, 0, start->steps);
+  }
+  const sender::MachineMm first_mm{geometry.mm_of_steps(first_point.x), geometry.mm_of_steps(first_point.y)};
+  std::string travel_problem;
+  if (exit) {
+    travel_problem =
+        exit->at_start
+            ? sender::format("%s: the start %s is outside the travel %s (the default settings)",
+                             file_name.c_str(), sender::mm_text(exit->target_mm).c_str(),
+                             geometry.travel_text().c_str())
+            : sender::format("%s: the path leaves the travel %s (the default settings) at code "
+                             "index %u, which goes to %s",
+                             file_name.c_str(), geometry.travel_text().c_str(), exit->index,
+                             sender::mm_text(exit->target_mm).c_str());
+  }
+
   // The frames as they would go out, at the protocol's largest CODES frame (the controller's
   // HELLO may ask for fewer codes per frame).
   uint8_t wire[kMaxWireFrameSize];
   uint8_t seq = 1;
-  const size_t start_size = encode_message(StartMsg{first, end, 0, 0}, seq++, wire, sizeof wire);
+  const size_t start_size =
+      encode_message(StartMsg{first, end, first_point.x, first_point.y}, seq++, wire, sizeof wire);
   const std::string start_hex = hex(wire, start_size);
   size_t frames = 0, code_bytes = 0;
   std::string first_frame_hex;
@@ -91,8 +119,21 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
                         {"codes_frame_bytes", code_bytes},
                         {"bytes_per_code", static_cast<double>(code_bytes) / count}};
     if (options.verbose) j["frames"] = frame_lines;
+    j["travel_mm"] = {geometry.travel_x_mm, geometry.travel_y_mm};
+    j["start_source"] = options.start_source;
+    if (start) {
+      j["start_mm"] = {start->mm.x, start->mm.y};
+      j["start_rounded"] = start->moved;
+      j["first_point_mm"] = {first_mm.x, first_mm.y};
+      j["first_point_steps"] = {first_point.x, first_point.y};
+    }
+    if (exit) {
+      j["leaves_travel_at"] = exit->index;
+      j["leaves_travel_to_mm"] = {exit->target_mm.x, exit->target_mm.y};
+    }
     std::printf("%s\n", j.dump().c_str());
-    return 0;
+    if (exit) std::fprintf(stderr, "sealsend: error: %s\n", travel_problem.c_str());
+    return exit ? 2 : 0;
   }
   std::printf("sealsend: dry run of %s, no port opened\n", file_name.c_str());
   std::printf("  file:        %s%s%s\n", file.format ? file.format->c_str() : "bare form (no header)",
@@ -107,6 +148,23 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
   }
   std::printf("  path:        %.1f mm, net move (%+ld, %+ld) steps%s, extent x %ld..%ld, y %ld..%ld steps\n",
               length_mm, x, y, (x == 0 && y == 0) ? " (closed)" : "", min_x, max_x, min_y, max_y);
+  std::printf("  travel:      %s (the default settings; the controller's may differ)\n",
+              geometry.travel_text().c_str());
+  if (start) {
+    std::printf("  start:       %s from %s%s\n", sender::mm_text(start->mm).c_str(), options.start_source,
+                start->moved ? sender::format(" (rounded to the %.4g mm lattice from %s)",
+                                              geometry.step_mm(),
+                                              sender::mm_text(start->requested).c_str()).c_str()
+                             : "");
+    std::printf("  travel move: to %s (where code %u starts), valve closed, nozzle up\n",
+                sender::mm_text(first_mm).c_str(), first);
+    std::printf("  machine:     x %.3f..%.3f mm, y %.3f..%.3f mm%s\n",
+                geometry.mm_of_steps(first_point.x + min_x), geometry.mm_of_steps(first_point.x + max_x),
+                geometry.mm_of_steps(first_point.y + min_y), geometry.mm_of_steps(first_point.y + max_y),
+                exit ? "  LEAVES THE TRAVEL" : ", inside the travel");
+  } else {
+    std::printf("  start:       where the carriage is (--here), on the nearest lattice point\n");
+  }
   std::printf("  histogram:  ");
   for (uint8_t c = 0; c < kDirectionCodeCount; ++c) {
     std::printf(" %u(%s):%u", c, kDirectionCodeTable[c].compass, histogram[c]);
@@ -117,6 +175,10 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
               frames, kMaxCodesPerFrame, code_bytes, static_cast<double>(code_bytes) / count);
   std::printf("  first frame: %s\n", first_frame_hex.c_str());
   for (const std::string& line : frame_lines) std::printf("  %s\n", line.c_str());
+  if (exit) {
+    std::fprintf(stderr, "sealsend: error: %s\n", travel_problem.c_str());
+    return 2;
+  }
   std::printf("sealsend: the file is valid; nothing was sent\n");
   return 0;
 }

@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <string>
 
+#include <optional>
+
 #include "autoseal/codes_file.h"
+#include "autoseal/sender/machine_frame.h"
 
 namespace autoseal::sealsend {
 
@@ -13,9 +16,13 @@ struct DryRunOptions {
   uint32_t first_index = 0;
   bool json = false;
   bool verbose = false;  // every CODES frame in hex
+  std::optional<sender::MachineMm> start;  // where code 0 starts; nullopt: --here
+  const char* start_source = "";           // "--start", "the header's start_machine_mm", "--here"
 };
 
-// Prints the plan on stdout; returns the exit code (0).
+// Prints the plan on stdout: the travel (the parameter list's defaults: no controller is asked),
+// the start on the lattice, the travel to it, the path's extent in machine mm, the frames. Returns
+// 0, or 2 when the path leaves the default travel (first index and where printed on stderr).
 int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOptions& options);
 
 }  // namespace autoseal::sealsend

@@ -1,3 +1,4 @@
+// The event loop that drives the sender's sessions over the port (job_runner.h).
 #include "job_runner.h"
 
 #include <signal.h>
@@ -12,6 +13,7 @@
 #include <boost/asio/write.hpp>
 #include <chrono>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace autoseal::sealsend {
@@ -87,141 +89,207 @@ class TerminalKeys {
   bool active_ = false;
 };
 
+
+// One Boost.Asio loop around one session: bytes from the port, the session's deadlines, the
+// signals and the keys; `after` runs after every event the session saw.
+template <typename Session>
+class SessionLoop {
+ public:
+  SessionLoop(SerialPort& port, Reporter& reporter)
+      : port_stream_(io_, ::dup(port.fd())),
+        timer_(io_),
+        drain_timer_(io_),
+        signals_(io_, SIGINT, SIGTERM, SIGHUP),
+        reporter_(reporter),
+        writer_(
+            port_stream_,
+            [this](const std::string& why) {
+              if (session_) session_->on_port_failed("write failed: " + why, Clock::now());
+              rearm();
+            },
+            [this] {
+              if (session_ && session_->finished()) stop_when_flushed(true);
+            }) {
+    signals_.add(SIGUSR1);
+    signals_.add(SIGUSR2);
+  }
+
+  PortWriter& writer() { return writer_; }
+
+  // `on_key` gets the bytes typed; `after` runs after every event.
+  void run(Session& session, bool keyboard, const std::string& keys_help,
+           const std::function<void(std::string_view, sender::TimePoint)>& on_key,
+           const std::function<void(sender::TimePoint)>& after) {
+    session_ = &session;
+    after_ = after;
+    std::optional<TerminalKeys> keys;
+    std::optional<asio::posix::stream_descriptor> keyboard_stream;
+    std::function<void()> wait_key;
+    if (keyboard) {
+      keys.emplace();
+      if (keys->active()) {
+        keyboard_stream.emplace(io_, ::dup(STDIN_FILENO));
+        wait_key = [&] {
+          keyboard_stream->async_wait(asio::posix::stream_descriptor::wait_read,
+                                      [&](const boost::system::error_code& ec) {
+                                        if (ec) return;
+                                        char typed[16];
+                                        const ssize_t n = ::read(STDIN_FILENO, typed, sizeof typed);
+                                        if (n <= 0) return;  // EOF: no more keys
+                                        const auto now = Clock::now();
+                                        on_key(std::string_view(typed, static_cast<size_t>(n)), now);
+                                        event_done(now);
+                                        wait_key();
+                                      });
+        };
+        wait_key();
+        if (!keys_help.empty()) reporter_.info(keys_help);
+      }
+    }
+    session.begin(Clock::now());
+    read_more();
+    wait_signal();
+    event_done(Clock::now());
+    io_.run();
+    signals_.cancel();
+    keyboard_stream.reset();
+    keys.reset();
+  }
+
+ private:
+  void stop_when_flushed(bool idle) {
+    if (!stopping_) {
+      stopping_ = true;
+      // Let the last frames (an ABORT) reach the port, then stop; bounded.
+      drain_timer_.expires_after(std::chrono::milliseconds(300));
+      drain_timer_.async_wait([this](const boost::system::error_code&) { io_.stop(); });
+    }
+    if (idle) io_.stop();
+  }
+
+  void event_done(sender::TimePoint now) {
+    if (after_ && !session_->finished()) after_(now);
+    rearm();
+  }
+
+  void rearm() {
+    if (session_ == nullptr) return;
+    if (session_->finished()) {
+      timer_.cancel();
+      stop_when_flushed(writer_.idle());
+      return;
+    }
+    const sender::TimePoint deadline = session_->next_deadline();
+    timer_.expires_at(deadline == sender::TimePoint::max() ? Clock::now() + std::chrono::hours(1)
+                                                           : deadline);
+    timer_.async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;  // re-armed or stopped
+      const auto now = Clock::now();
+      session_->service(now);
+      event_done(now);
+    });
+  }
+
+  void read_more() {
+    port_stream_.async_read_some(
+        asio::buffer(buffer_), [this](const boost::system::error_code& ec, size_t n) {
+          if (ec) {
+            if (ec == asio::error::operation_aborted) return;
+            session_->on_port_failed(ec == asio::error::eof ? "the port closed" : ec.message(),
+                                     Clock::now());
+            rearm();
+            return;
+          }
+          const auto now = Clock::now();
+          session_->on_bytes(std::span<const uint8_t>(buffer_.data(), n), now);
+          event_done(now);
+          if (!session_->finished()) read_more();
+        });
+  }
+
+  void wait_signal() {
+    signals_.async_wait([this](const boost::system::error_code& ec, int signal_number) {
+      if (ec) return;
+      const auto now = Clock::now();
+      if (signal_number == SIGUSR1 || signal_number == SIGUSR2) {
+        if constexpr (requires { session_->request_pause(now); }) {
+          if (signal_number == SIGUSR1) {
+            session_->request_pause(now);
+          } else {
+            session_->request_resume(now);
+          }
+        }
+      } else {
+        reporter_.info(std::string(strsignal(signal_number)) +
+                       ": sending ABORT (interrupt again to stop waiting)");
+        session_->request_abort(now);
+      }
+      event_done(now);
+      wait_signal();
+    });
+  }
+
+  asio::io_context io_;
+  asio::posix::stream_descriptor port_stream_;
+  asio::steady_timer timer_;
+  asio::steady_timer drain_timer_;
+  asio::signal_set signals_;
+  Reporter& reporter_;
+  PortWriter writer_;
+  Session* session_ = nullptr;
+  std::function<void(sender::TimePoint)> after_;
+  std::array<uint8_t, 4096> buffer_{};
+  bool stopping_ = false;
+};
+
 }  // namespace
 
 void run_job(SerialPort& port, const sender::Job& job, const sender::SessionOptions& options,
              Reporter& reporter, const RunnerOptions& runner,
              const std::function<void(const sender::StreamSession&)>& done) {
-  asio::io_context io;
-  asio::posix::stream_descriptor port_stream(io, ::dup(port.fd()));
-  asio::steady_timer timer(io);
-  asio::steady_timer drain_timer(io);
-  asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
-  signals.add(SIGUSR1);
-  signals.add(SIGUSR2);
-
-  sender::StreamSession* session_ptr = nullptr;
-  bool stopping = false;
-  std::function<void()> rearm;
-
-  auto stop_when_flushed = [&](bool idle) {
-    if (!stopping) {
-      stopping = true;
-      // Let the last frames (an ABORT) reach the port, then stop; bounded.
-      drain_timer.expires_after(std::chrono::milliseconds(300));
-      drain_timer.async_wait([&](const boost::system::error_code&) { io.stop(); });
-    }
-    if (idle) io.stop();
-  };
-
-  PortWriter writer(
-      port_stream,
-      [&](const std::string& why) {
-        if (session_ptr) session_ptr->on_port_failed("write failed: " + why, Clock::now());
-        if (rearm) rearm();
-      },
-      [&] {
-        if (session_ptr && session_ptr->finished()) stop_when_flushed(true);
-      });
-  sender::StreamSession session(job, options, writer, reporter);
-  session_ptr = &session;
-
-  rearm = [&] {
-    if (session.finished()) {
-      timer.cancel();
-      stop_when_flushed(writer.idle());
-      return;
-    }
-    const sender::TimePoint deadline = session.next_deadline();
-    timer.expires_at(deadline == sender::TimePoint::max() ? Clock::now() + std::chrono::hours(1)
-                                                          : deadline);
-    timer.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;  // re-armed or stopped
-      session.service(Clock::now());
-      rearm();
-    });
-  };
-
-  std::array<uint8_t, 4096> buffer{};
-  std::function<void()> read_more = [&] {
-    port_stream.async_read_some(
-        asio::buffer(buffer), [&](const boost::system::error_code& ec, size_t n) {
-          if (ec) {
-            if (ec == asio::error::operation_aborted) return;
-            session.on_port_failed(ec == asio::error::eof ? "the port closed" : ec.message(),
-                                   Clock::now());
-            rearm();
-            return;
+  SessionLoop<sender::StreamSession> loop(port, reporter);
+  sender::StreamSession session(job, options, loop.writer(), reporter);
+  loop.run(
+      session, runner.keyboard, "keys: p or space pauses and resumes, q aborts (so does Ctrl-C)",
+      [&](std::string_view keys, sender::TimePoint now) {
+        for (const char key : keys) {
+          if (key == 'p' || key == ' ') {
+            session.toggle_pause(now);
+          } else if (key == 'r') {
+            session.request_resume(now);
+          } else if (key == 'q') {
+            reporter.info("q: sending ABORT");
+            session.request_abort(now);
           }
-          session.on_bytes(std::span<const uint8_t>(buffer.data(), n), Clock::now());
-          rearm();
-          if (!session.finished()) read_more();
-        });
-  };
-
-  std::function<void()> wait_signal = [&] {
-    signals.async_wait([&](const boost::system::error_code& ec, int signal_number) {
-      if (ec) return;
-      const auto now = Clock::now();
-      switch (signal_number) {
-        case SIGUSR1:
-          session.request_pause(now);
-          break;
-        case SIGUSR2:
-          session.request_resume(now);
-          break;
-        default:
-          reporter.info(std::string(strsignal(signal_number)) +
-                        ": sending ABORT (interrupt again to stop waiting)");
-          session.request_abort(now);
-          break;
-      }
-      rearm();
-      wait_signal();
-    });
-  };
-
-  std::optional<TerminalKeys> keys;
-  std::optional<asio::posix::stream_descriptor> keyboard;
-  std::function<void()> wait_key;
-  if (runner.keyboard) {
-    keys.emplace();
-    if (keys->active()) {
-      keyboard.emplace(io, ::dup(STDIN_FILENO));
-      wait_key = [&] {
-        keyboard->async_wait(asio::posix::stream_descriptor::wait_read,
-                             [&](const boost::system::error_code& ec) {
-                               if (ec) return;
-                               char key = 0;
-                               if (::read(STDIN_FILENO, &key, 1) != 1) return;  // EOF: no keys
-                               const auto now = Clock::now();
-                               if (key == 'p' || key == ' ') {
-                                 session.toggle_pause(now);
-                               } else if (key == 'r') {
-                                 session.request_resume(now);
-                               } else if (key == 'q') {
-                                 reporter.info("q: sending ABORT");
-                                 session.request_abort(now);
-                               }
-                               rearm();
-                               wait_key();
-                             });
-      };
-      wait_key();
-      reporter.info("keys: p or space pauses and resumes, q aborts (so does Ctrl-C)");
-    }
-  }
-
-  session.begin(Clock::now());
-  read_more();
-  wait_signal();
-  rearm();
-  io.run();
-
-  signals.cancel();
-  keyboard.reset();
-  keys.reset();
+        }
+      },
+      {});
   done(session);
+}
+
+MachineRun run_machine(SerialPort& port, const sender::MachineOptions& options,
+                       sender::SessionObserver& observer, Reporter& reporter,
+                       const RunnerOptions& runner, const MachineHooks& hooks) {
+  SessionLoop<sender::MachineSession> loop(port, reporter);
+  sender::MachineSession session(options, loop.writer(), observer);
+  loop.run(
+      session, runner.keyboard && hooks.on_keys != nullptr, "",
+      [&](std::string_view keys, sender::TimePoint now) {
+        if (hooks.on_keys) hooks.on_keys(session, keys, now);
+      },
+      [&](sender::TimePoint now) {
+        if (session.idle() && hooks.when_idle) hooks.when_idle(session, now);
+        if (hooks.after_event) hooks.after_event(session);
+      });
+  MachineRun run;
+  run.outcome = session.outcome();
+  run.hello = session.hello();
+  run.status = session.last_status();
+  if (run.hello) {
+    for (uint8_t id = 0; id < run.hello->settings_count; ++id) run.settings.push_back(session.setting(id));
+  }
+  run.next_seq = session.next_seq();
+  return run;
 }
 
 }  // namespace autoseal::sealsend

@@ -1,18 +1,24 @@
 // sealsend: streams a codes file to the robot's controller over the framed serial protocol,
-// exactly once, with the user in control (pause, resume, abort) and the robot left safe.
+// exactly once, with the user in control (pause, resume, abort) and the robot left safe; and the
+// machine verbs beside it (home, where, goto, jog, config), in machine coordinates.
 #include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <functional>
+#include <optional>
 #include <random>
 #include <string>
 
 #include "autoseal/codes_file.h"
+#include "autoseal/sender/machine_frame.h"
+#include "autoseal/sender/settings_table.h"
 #include "autoseal/sender/exit_code.h"
 #include "autoseal/sender/session.h"
 #include "dry_run.h"
 #include "job_runner.h"
+#include "machine_commands.h"
 #include "reporter.h"
 #include "serial_port.h"
 
@@ -21,33 +27,52 @@ namespace {
 using autoseal::sender::ExitCode;
 using autoseal::sender::to_int;
 
-constexpr const char* kFooter = R"(Keys (when stdin is a terminal): p or space pauses and resumes, q aborts.
-Signals: SIGINT (Ctrl-C), SIGTERM, SIGHUP abort (ABORT, wait for motors off);
-         SIGUSR1 pauses, SIGUSR2 resumes.
+constexpr const char* kFooter = R"(Verbs (a codes file named like a verb goes after --: sealsend --port P -- home):
+  sealsend --port P home            find the home switches and set machine zero
+  sealsend --port P where           state, homed, machine position (mm), switches, buttons
+  sealsend --port P goto X Y        travel move to X Y mm from machine zero (valve closed)
+  sealsend --port P jog             jog by hand in a terminal (arrows or h/j/k/l, 1/2/3 steps
+                                    of 0.1/1/10 mm, c continuous, space stops, q leaves)
+  sealsend --port P config          every setting with its value, range and meaning
+  sealsend --port P config set NAME VALUE   change one (saved to EEPROM unless --no-save)
+  sealsend --port P config save FILE / load FILE   `name value` lines; load checks them all first
+A job starts where its file's header says (start_machine_mm: X Y), at --start X,Y, or (asked for
+explicitly) --here; the whole path must lie inside the travel. Coordinates: X,Y in options, two
+numbers after goto, X Y in the header; mm from machine zero.
+
+Keys (when stdin is a terminal): p or space pauses and resumes, r resumes (also a feed hold on
+the board), q aborts.
+Signals: SIGINT (Ctrl-C), SIGTERM, SIGHUP abort (ABORT, wait for motors off), during a job and
+         during any move; SIGUSR1 pauses, SIGUSR2 resumes a job.
 
 Exit codes:
-    0  done: every code executed
-    2  usage error, unreadable or invalid codes file, or a file made for another step size
+    0  done: every code executed, or the verb did what it says
+    2  usage error: a bad option or malformed number, an unreadable or invalid codes or
+       settings file (file:line named), a file made for another step size, a job without a
+       start (header, --start or --here), a path or a goto target outside the travel (the
+       first index leaving it named), an unknown setting or a value out of its range,
+       jog without a terminal
     3  port error: missing, busy or unusable port, no controller answered, protocol mismatch
-    4  controller fault (named), or the controller dropped the job
-    5  link lost mid-job (no valid frame for the link timeout), or ABORT never confirmed
+    4  controller fault or refusal, named: not homed, outside the travel, not at the start,
+       busy; faults: soft limit, limit switch, homing failed, e-stop, stall, following
+       error, internal; or the controller dropped the job or the move
+    5  link lost mid-job or mid-move (no valid frame for the link timeout), or ABORT never
+       confirmed
     6  controller reset mid-job (new session id): the last executed index is printed;
-       continue with --resume-from once the robot is back in place
-  130  aborted by the user: ABORT sent and motors off confirmed)";
+       continue with --resume-from once the robot is homed again
+  130  aborted by the user (Ctrl-C, q) or with the board's abort button: ABORT sent or the
+       job ended by the board, and motors off confirmed)";
 
 struct Options {
+  autoseal::sealsend::CommonOptions common;
   std::string file;
-  std::string port;
-  uint32_t baud = 115200;
   uint32_t resume_from = 0;
   bool dry_run = false;
   bool list = false;
-  bool json = false;
-  bool verbose = false;
-  bool clear_fault = false;
-  bool no_keys = false;
-  double connect_timeout_s = 3.0;
-  double link_timeout_s = 2.0;
+  std::string start;  // X,Y
+  bool here = false;
+  bool home_first = false;
+  std::string park;   // X,Y
 };
 
 std::string quote(const std::string& s) {
@@ -94,19 +119,80 @@ int list_ports(bool json) {
   }
 }
 
-int run(const Options& opt) {
+// Opens the port (a device or `auto`) into `port`; false with the error reported and the exit
+// code (3, or 2 without --port) in *code.
+bool open_port(const autoseal::sealsend::CommonOptions& common, autoseal::sealsend::Reporter& reporter,
+               std::optional<autoseal::sealsend::SerialPort>& port, std::string* name, int* code) {
   using namespace autoseal;
-  if (opt.list) return list_ports(opt.json);
+  if (common.port.empty()) {
+    reporter.error("--port is required (a device, or auto; --list shows the ports; --dry-run needs none)");
+    *code = to_int(ExitCode::kUsageOrBadFile);
+    return false;
+  }
+  *name = common.port;
+  try {
+    if (*name == "auto") {
+      *name = sealsend::find_controller_port();
+      reporter.info("--port auto: using " + *name);
+    }
+    port.emplace(*name, common.baud);
+  } catch (const sealsend::PortError& e) {
+    reporter.error(e.what());
+    *code = to_int(ExitCode::kPortError);
+    return false;
+  }
+  if (common.verbose) {
+    reporter.info("opened " + *name + " at " + std::to_string(common.baud) + " baud 8N1 (" +
+                  port->configured_by() + ")");
+  }
+  return true;
+}
+
+autoseal::sealsend::ReporterOptions reporter_options(const autoseal::sealsend::CommonOptions& common,
+                                                     bool machine_verb) {
+  autoseal::sealsend::ReporterOptions r;
+  r.json = common.json;
+  r.verbose = common.verbose;
+  r.tty = ::isatty(STDOUT_FILENO) == 1;
+  r.quiet_hello = machine_verb;
+  return r;
+}
+
+// A machine verb: opens the port, runs `verb` on it, closes it.
+int with_machine(const Options& opt,
+                 const std::function<int(autoseal::sealsend::Machine&)>& verb) {
+  using namespace autoseal;
+  sealsend::Reporter reporter(reporter_options(opt.common, true));
+  std::string name;
+  int code = 0;
+  std::optional<sealsend::SerialPort> port;
+  if (open_port(opt.common, reporter, port, &name, &code)) {
+    sealsend::Machine machine(opt.common, reporter, *port,
+                              static_cast<uint8_t>(std::random_device{}()));
+    code = verb(machine);
+  }
+  port.reset();
+  reporter.close_output();
+  return code;
+}
+
+int usage_error(const std::string& text) {
+  std::fprintf(stderr, "sealsend: error: %s\n", text.c_str());
+  return to_int(ExitCode::kUsageOrBadFile);
+}
+
+int run_job_command(const Options& opt) {
+  using namespace autoseal;
+  if (opt.list) return list_ports(opt.common.json);
   if (opt.file.empty()) {
-    std::fprintf(stderr, "sealsend: error: a codes file is required (sealsend --help)\n");
-    return to_int(ExitCode::kUsageOrBadFile);
+    return usage_error("a codes file or a verb is required (sealsend --help)");
   }
   CodesFile file;
   try {
     file = read_codes_file(opt.file);
   } catch (const CodesFileError& e) {
     std::fprintf(stderr, "sealsend: error: %s\n", e.what());
-    if (opt.json) {
+    if (opt.common.json) {
       std::printf("%s\n", nlohmann::json{{"event", "error"}, {"exit_code", 2}, {"text", e.what()},
                                          {"line", e.line()}, {"column", e.column()}}
                               .dump()
@@ -115,80 +201,112 @@ int run(const Options& opt) {
     return to_int(ExitCode::kUsageOrBadFile);
   }
   if (file.codes.size() > UINT32_MAX) {
-    std::fprintf(stderr, "sealsend: error: %s: too many codes (%zu)\n", opt.file.c_str(),
-                 file.codes.size());
-    return to_int(ExitCode::kUsageOrBadFile);
+    return usage_error(opt.file + ": too many codes (" + std::to_string(file.codes.size()) + ")");
   }
   if (opt.resume_from >= file.codes.size()) {
-    std::fprintf(stderr,
-                 "sealsend: error: --resume-from %u is past the job's last code (%s has %zu codes, "
-                 "indices 0..%zu)\n",
-                 opt.resume_from, opt.file.c_str(), file.codes.size(), file.codes.size() - 1);
-    return to_int(ExitCode::kUsageOrBadFile);
-  }
-  if (opt.dry_run) {
-    return sealsend::dry_run(opt.file, file, {opt.resume_from, opt.json, opt.verbose});
-  }
-  if (opt.port.empty()) {
-    std::fprintf(stderr, "sealsend: error: --port is required (a device, or auto; --list shows "
-                         "the ports; --dry-run needs none)\n");
-    return to_int(ExitCode::kUsageOrBadFile);
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "--resume-from %u is past the job's last code (%s has %zu codes, indices 0..%zu)",
+                  opt.resume_from, opt.file.c_str(), file.codes.size(), file.codes.size() - 1);
+    return usage_error(text);
   }
 
-  sealsend::ReporterOptions reporter_options;
-  reporter_options.json = opt.json;
-  reporter_options.verbose = opt.verbose;
-  reporter_options.tty = ::isatty(STDOUT_FILENO) == 1;
-  sealsend::Reporter reporter(reporter_options);
-
-  std::string port_name = opt.port;
-  std::optional<sealsend::SerialPort> port;
-  try {
-    if (port_name == "auto") {
-      port_name = sealsend::find_controller_port();
-      reporter.info("--port auto: using " + port_name);
+  // Where the job starts.
+  sealsend::JobStartRequest request;
+  request.here = opt.here;
+  request.home_first = opt.home_first;
+  const char* start_source = "--here";
+  if (!opt.start.empty() && opt.here) {
+    return usage_error("--start and --here contradict each other: give one");
+  }
+  if (!opt.start.empty()) {
+    std::string problem;
+    const auto p = sender::parse_point_option(opt.start, &problem);
+    if (!p) return usage_error("--start: " + problem);
+    request.start = *p;
+    start_source = "--start";
+    if (file.start_machine_mm) {
+      std::fprintf(stderr, "sealsend: --start %s replaces the file's start_machine_mm %g %g\n",
+                   opt.start.c_str(), file.start_machine_mm->x, file.start_machine_mm->y);
     }
-    port.emplace(port_name, opt.baud);
-  } catch (const sealsend::PortError& e) {
-    reporter.error(e.what());
-    return to_int(ExitCode::kPortError);
+  } else if (!opt.here && file.start_machine_mm) {
+    request.start = sender::MachineMm{file.start_machine_mm->x, file.start_machine_mm->y};
+    request.from_header = true;
+    start_source = "the header's start_machine_mm";
+  } else if (!opt.here) {
+    return usage_error(
+        opt.file + " says nowhere where the job starts. Give the start in one of three ways: the "
+        "file's header `# start_machine_mm: X Y` (mm from machine zero), --start X,Y, or --here "
+        "to run from wherever the carriage is");
   }
-  reporter.info("opened " + port_name + " at " + std::to_string(opt.baud) + " baud 8N1 (" +
+  if (!opt.park.empty()) {
+    std::string problem;
+    const auto p = sender::parse_point_option(opt.park, &problem);
+    if (!p) return usage_error("--park: " + problem);
+    request.park = *p;
+  }
+
+  if (opt.dry_run) {
+    return sealsend::dry_run(opt.file, file,
+                             {opt.resume_from, opt.common.json, opt.common.verbose, request.start,
+                              start_source});
+  }
+
+  sealsend::Reporter reporter(reporter_options(opt.common, false));
+  std::string port_name;
+  int open_code = 0;
+  std::optional<sealsend::SerialPort> port;
+  if (!open_port(opt.common, reporter, port, &port_name, &open_code)) {
+    reporter.close_output();
+    return open_code;
+  }
+  reporter.info("opened " + port_name + " at " + std::to_string(opt.common.baud) + " baud 8N1 (" +
                 port->configured_by() + "); waiting for the controller's HELLO");
+  sealsend::Machine machine(opt.common, reporter, *port, static_cast<uint8_t>(std::random_device{}()));
 
   sender::Job job;
   job.codes = file.codes;
   job.first_index = opt.resume_from;
   job.step_mm = file.step_mm;
-  sender::SessionOptions options;
-  options.first_seq = static_cast<uint8_t>(std::random_device{}());
-  options.clear_fault = opt.clear_fault;
-  options.timing.connect_timeout = std::chrono::milliseconds(
-      static_cast<int64_t>(opt.connect_timeout_s * 1000.0));
-  options.timing.link_timeout =
-      std::chrono::milliseconds(static_cast<int64_t>(opt.link_timeout_s * 1000.0));
-  options.timing.command_timeout = options.timing.link_timeout;
+  int exit_code = sealsend::prepare_job(machine, opt.file, file, request, &job);
+  if (exit_code != 0) {
+    port.reset();
+    reporter.close_output();
+    return exit_code;
+  }
+  // Where code 0 starts, for the resume command (the same start, whatever --here found).
+  const sender::LatticePoint walked = sender::position_before(file.codes, 0, job.first_index, {0, 0});
+  const double step_mm = static_cast<double>(file.step_mm.value_or(1.25));
+  char start_option[96];
+  std::snprintf(start_option, sizeof start_option, " --start %.4f,%.4f",
+                (job.start_x_steps - walked.x) * step_mm, (job.start_y_steps - walked.y) * step_mm);
 
   sealsend::RunnerOptions runner;
   // Keys only when we own the terminal: a background job reading it would be stopped (SIGTTIN).
-  runner.keyboard = !opt.no_keys && ::isatty(STDIN_FILENO) == 1 &&
+  runner.keyboard = !opt.common.no_keys && ::isatty(STDIN_FILENO) == 1 &&
                     ::tcgetpgrp(STDIN_FILENO) == ::getpgrp();
-
-  int exit_code = 0;
-  sealsend::run_job(*port, job, options, reporter, runner,
+  bool done = false;
+  uint8_t next_seq = machine.next_seq();
+  sealsend::run_job(*port, job, machine.stream_options(), reporter, runner,
                     [&](const sender::StreamSession& session) {
                       const sender::Outcome& o = session.outcome();
                       std::string resume;
                       if (o.code != ExitCode::kDone && o.job_started && o.done_index < session.end_index()) {
-                        resume = "sealsend --port " + quote(opt.port) +
-                                 (opt.baud != 115200 ? " --baud " + std::to_string(opt.baud) : "") +
+                        resume = "sealsend --port " + quote(opt.common.port) +
+                                 (opt.common.baud != 115200 ? " --baud " + std::to_string(opt.common.baud) : "") +
                                  (o.code == ExitCode::kControllerFault ? " --clear-fault" : "") +
+                                 (o.code == ExitCode::kControllerReset ? " --home" : "") +
+                                 (request.from_header ? "" : start_option) +
                                  " --resume-from " + std::to_string(o.done_index) + " " +
                                  quote(opt.file);
                       }
                       reporter.summary(session, resume);
                       exit_code = to_int(o.code);
+                      done = o.code == ExitCode::kDone;
+                      next_seq = session.next_seq();
                     });
+  machine.note_seq(next_seq);
+  if (done && request.park) exit_code = sealsend::park_after_job(machine, *request.park);
   // The job is over and the motors are off: close the port, then wait (here only) for the reader
   // of stdout and stderr to take the summary, or to be gone.
   port.reset();
@@ -204,35 +322,71 @@ int main(int argc, char** argv) {
   ::signal(SIGPIPE, SIG_IGN);
   CLI::App app{
       "sealsend: stream a codes file (CODES.txt from sealpath) to the sealant robot's controller "
-      "over the autoseal serial protocol, exactly once, and leave the robot safe."};
+      "over the autoseal serial protocol, exactly once, and leave the robot safe; home, locate, "
+      "move, jog and configure the machine."};
   app.footer(kFooter);
+  app.fallthrough();
+  app.require_subcommand(0, 1);
   Options opt;
-  app.add_option("file", opt.file, "Codes file: `# key: value` header + one code per line, or bare digits 0..8");
-  app.add_option("--port,-p", opt.port,
+  autoseal::sealsend::CommonOptions& c = opt.common;
+  app.add_option("file", opt.file,
+                 "Codes file: `# key: value` header + one code per line, or bare digits 0..8 (after "
+                 "-- when it is named like a verb)");
+  app.add_option("--port,-p", c.port,
                  "Serial port of the controller, e.g. /dev/ttyACM0, or `auto` for the one likely "
                  "controller (Arduino, CH340, FTDI, CP210x USB IDs)");
-  app.add_option("--baud,-b", opt.baud, "Line rate, raw 8N1, no flow control")
+  app.add_option("--baud,-b", c.baud, "Line rate, raw 8N1, no flow control")
       ->capture_default_str()
       ->check(CLI::Range(1200u, 4000000u));
   app.add_option("--resume-from", opt.resume_from,
-                 "Start at code index N (START{N, end}) after a reset, fault or abort, once the "
-                 "robot is back at the start of code N; never done automatically")
+                 "Start at code index N (START{N, end}) after a reset, fault or abort: travels to "
+                 "where code N starts first; never done automatically")
       ->capture_default_str();
-  app.add_flag("--dry-run", opt.dry_run, "Check the file and show what would be sent; no port");
+  app.add_option("--start", opt.start,
+                 "X,Y: the job's start in mm from machine zero (instead of the header's "
+                 "start_machine_mm); rounded to the step lattice, said when that moves it");
+  app.add_flag("--here", opt.here,
+               "Run the job from wherever the carriage is (its nearest lattice point)");
+  app.add_flag("--home", opt.home_first, "Home first when the controller is not homed");
+  app.add_option("--park", opt.park, "X,Y: travel there (mm) after the job is done");
+  app.add_flag("--dry-run", opt.dry_run,
+               "Check the file, show the travel, the start and what would be sent; no port");
   app.add_flag("--list", opt.list, "List serial ports (USB VID:PID, serial number, description)");
-  app.add_flag("--json", opt.json, "Machine-readable JSON events on stdout, one per line");
-  app.add_flag("-v,--verbose", opt.verbose, "Hex-dump every frame sent and received on stderr");
-  app.add_flag("--clear-fault", opt.clear_fault,
+  app.add_flag("--json", c.json, "Machine-readable JSON events on stdout, one per line");
+  app.add_flag("-v,--verbose", c.verbose, "Hex-dump every frame sent and received on stderr");
+  app.add_flag("--clear-fault", c.clear_fault,
                "If the controller is in FAULT when we connect, send CLEAR_FAULT (after you removed the cause)");
-  app.add_flag("--no-keys", opt.no_keys, "Do not read keys from the terminal");
-  app.add_option("--connect-timeout", opt.connect_timeout_s,
+  app.add_flag("--no-keys", c.no_keys, "Do not read keys from the terminal");
+  app.add_option("--connect-timeout", c.connect_timeout_s,
                  "Seconds to wait for the controller's HELLO after opening the port")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 60.0));
-  app.add_option("--link-timeout", opt.link_timeout_s,
+  app.add_option("--link-timeout", c.link_timeout_s,
                  "Seconds without a valid frame from the controller before the link counts as lost")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 60.0));
+
+  CLI::App* home = app.add_subcommand("home", "Find the home switches (Y, then X) and set machine zero");
+  CLI::App* where = app.add_subcommand("where", "Show the state, homed, machine position, switches and buttons");
+  std::string goto_x, goto_y;
+  CLI::App* go = app.add_subcommand("goto", "Travel move to X Y (mm from machine zero), valve closed, nozzle up");
+  go->add_option("X", goto_x, "X in mm")->required();
+  go->add_option("Y", goto_y, "Y in mm")->required();
+  CLI::App* jog = app.add_subcommand("jog", "Jog by hand in a terminal (refused without one)");
+  CLI::App* config = app.add_subcommand("config", "List the controller's settings; set, save or load them");
+  config->require_subcommand(0, 1);
+  std::string set_name, set_value, config_file;
+  bool no_save = false;
+  CLI::App* config_set = config->add_subcommand("set", "Set NAME to VALUE (range-checked) and save it to EEPROM");
+  config_set->add_option("NAME", set_name, "A setting's name (sealsend config lists them)")->required();
+  config_set->add_option("VALUE", set_value, "Its new value, a whole number in its range")->required();
+  config_set->add_flag("--no-save", no_save, "Change it in RAM only (lost at the next reset)");
+  CLI::App* config_save = config->add_subcommand("save", "Write every setting to FILE (`name value` lines)");
+  config_save->add_option("FILE", config_file, "The settings file to write")->required();
+  CLI::App* config_load = config->add_subcommand("load", "Check every line of FILE, then set them all and save to EEPROM");
+  config_load->add_option("FILE", config_file, "A settings file (`name value` lines)")->required();
+  for (CLI::App* sub : {home, where, go, jog, config, config_set, config_save, config_load}) sub->fallthrough();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -240,7 +394,54 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : to_int(ExitCode::kUsageOrBadFile);
   }
   try {
-    return run(opt);
+    using autoseal::sealsend::Machine;
+    const bool verb = !app.get_subcommands().empty();
+    if (verb && (!opt.file.empty() || opt.dry_run || !opt.start.empty() || opt.here || !opt.park.empty() ||
+                 opt.resume_from != 0)) {
+      return usage_error("a codes file and the job's options (--start, --here, --park, --resume-from, "
+                         "--dry-run) do not go with a verb; a codes file named like a verb goes after --");
+    }
+    if (home->parsed()) return with_machine(opt, [](Machine& m) { return autoseal::sealsend::home_command(m); });
+    if (where->parsed()) return with_machine(opt, [](Machine& m) { return autoseal::sealsend::where_command(m); });
+    if (go->parsed()) {
+      if (!autoseal::sender::parse_mm(goto_x) || !autoseal::sender::parse_mm(goto_y)) {
+        return usage_error("goto: expected two numbers X Y in mm (e.g. `sealsend goto 120 80.5`), found '" +
+                           goto_x + "' '" + goto_y + "'");
+      }
+      return with_machine(opt, [&](Machine& m) { return autoseal::sealsend::goto_command(m, goto_x, goto_y); });
+    }
+    if (jog->parsed()) {
+      if (::isatty(STDIN_FILENO) != 1 || c.no_keys) {
+        return usage_error(
+            "jog needs a terminal: it reads arrow keys from stdin, which is not a terminal here "
+            "(or --no-keys was given). In scripts use `sealsend goto X Y`");
+      }
+      return with_machine(opt, [](Machine& m) { return autoseal::sealsend::jog_command(m); });
+    }
+    if (config_set->parsed()) {
+      autoseal::sealsend::Reporter check(reporter_options(c, true));
+      const int code = autoseal::sealsend::check_config_set(set_name, set_value, check);
+      check.close_output();
+      if (code != 0) return code;
+      return with_machine(opt, [&](Machine& m) {
+        return autoseal::sealsend::config_set_command(m, set_name, set_value, !no_save);
+      });
+    }
+    if (config_save->parsed()) {
+      return with_machine(opt, [&](Machine& m) { return autoseal::sealsend::config_save_command(m, config_file); });
+    }
+    if (config_load->parsed()) {
+      autoseal::sealsend::Reporter check(reporter_options(c, true));
+      std::vector<autoseal::sender::SettingAssignment> assignments;
+      const int code = autoseal::sealsend::check_config_file(config_file, check, &assignments);
+      check.close_output();
+      if (code != 0) return code;
+      return with_machine(opt, [&](Machine& m) { return autoseal::sealsend::config_load_command(m, config_file); });
+    }
+    if (config->parsed()) {
+      return with_machine(opt, [](Machine& m) { return autoseal::sealsend::config_list_command(m); });
+    }
+    return run_job_command(opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sealsend: internal error: %s\n", e.what());
     return to_int(ExitCode::kPortError);

@@ -109,6 +109,12 @@ void Reporter::error(const std::string& text) {
   output_.keep(STDERR_FILENO, "sealsend: error: " + text + "\n");
 }
 
+void Reporter::live_line(const std::string& text) {
+  if (!options_.tty || options_.json) return;
+  output_.transient(STDOUT_FILENO, "\r\033[K" + text);
+  bar_visible_ = true;
+}
+
 void Reporter::dump(const char* direction, const char* what, std::span<const uint8_t> wire) {
   if (!options_.verbose) return;
   const std::string clear = clear_bar();
@@ -149,7 +155,7 @@ void Reporter::on_hello(const HelloMsg& h) {
            {"step_um", h.step_um},
            {"max_codes_per_frame", h.max_codes_per_frame},
            {"reset_cause", reset_cause_name(h.reset_cause)}});
-  } else {
+  } else if (!options_.quiet_hello || options_.verbose) {
     info(text);
   }
 }
@@ -159,7 +165,11 @@ void Reporter::on_status(const StatusMsg& s) {
   event({{"event", "status"},
          {"state", controller_state_name(s.state)},
          {"fault", fault_code_name(s.fault)},
-         {"fault_text", fault_description(s.fault, s.internal_fault)},
+         {"fault_text", fault_description(s.fault, s.internal_fault, s.fault_detail)},
+         {"homed", (s.flags & kFlagHomed) != 0},
+         {"machine_counts", {s.machine_x_counts, s.machine_y_counts}},
+         {"inputs", s.inputs},
+         {"job_end", job_end_name(s.job_end)},
          {"internal_fault", internal_fault_name(s.internal_fault)},
          {"hold_reason", hold_reason_name(s.hold_reason)},
          {"done_index", s.done_index},
@@ -329,8 +339,10 @@ void Reporter::summary(const sender::StreamSession& session, const std::string& 
     };
     if (o.fault) {
       j["fault"] = fault_code_name(*o.fault);
-      j["fault_text"] = fault_description(*o.fault, o.internal_fault);
+      j["fault_text"] = fault_description(*o.fault, o.internal_fault, o.fault_detail);
     }
+    if (o.refusal) j["refusal"] = nak_reason_name(*o.refusal);
+    if (o.operator_abort) j["operator_abort"] = true;
     if (!resume_command.empty()) j["resume_command"] = resume_command;
     if (status) {
       j["controller"] = {{"underruns", status->underruns},

@@ -29,6 +29,7 @@ struct ReporterOptions {
   bool json = false;     // JSON lines on stdout instead of human text
   bool verbose = false;  // hex-dump every frame on stderr
   bool tty = false;      // stdout is a terminal: live progress bar
+  bool quiet_hello = false;  // the controller's HELLO only with --verbose (machine verbs)
 };
 
 class Reporter : public sender::SessionObserver {
@@ -48,6 +49,8 @@ class Reporter : public sender::SessionObserver {
   void info(const std::string& text);
   void error(const std::string& text);
   void event(nlohmann::json j);  // --json only: adds "t" and prints one line (may be dropped)
+  // A line redrawn in place on a terminal (the jog's live position); nothing otherwise.
+  void live_line(const std::string& text);
 
   // The summary after the job: result, codes, time, wire bytes, retransmits, invalid frames, RTT.
   void summary(const sender::StreamSession& session, const std::string& resume_command);

@@ -1,0 +1,32 @@
+// `sealsend jog`: jogging by hand from a terminal. Arrow keys or h/j/k/l move (left/down/up/right
+// = -X/-Y/+Y/+X); 1, 2, 3 pick a step of 0.1, 1 or 10 mm; c switches to continuous jogging (a
+// direction key starts moving that way until space, the same key again, or q; sealsend refreshes
+// the controller's 200 ms dead-man while it runs); the live position is shown; q leaves. Before
+// homing the controller allows only slow jogs (jog_unhomed_mm_s), so that speed is used.
+#ifndef AUTOSEAL_SEALSEND_JOG_TERMINAL_H
+#define AUTOSEAL_SEALSEND_JOG_TERMINAL_H
+
+#include <optional>
+#include <string_view>
+
+namespace autoseal::sealsend {
+
+class Machine;
+
+// A key (or escape sequence) typed in the jog screen.
+struct JogKey {
+  enum class Kind { kMove, kStep, kContinuous, kStop, kQuit, kNone } kind = Kind::kNone;
+  int sx = 0;  // kMove: the direction, -1, 0 or 1 per axis
+  int sy = 0;
+  double step_mm = 0.0;  // kStep
+};
+// Splits typed bytes into keys; an escape sequence for an arrow key is one key.
+void for_each_jog_key(std::string_view typed, void (*each)(const JogKey&, void*), void* context);
+JogKey jog_key_of(std::string_view sequence);
+
+// Runs the interactive jog on a terminal (stdin must be one); returns the exit code.
+int run_jog_terminal(Machine& machine);
+
+}  // namespace autoseal::sealsend
+
+#endif  // AUTOSEAL_SEALSEND_JOG_TERMINAL_H
