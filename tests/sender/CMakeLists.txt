@@ -5,6 +5,9 @@ add_executable(sender_unit_tests
   code_stream_test.cpp
   command_channel_test.cpp
   handshake_test.cpp
+  machine_frame_test.cpp
+  machine_session_test.cpp
+  operator_buttons_test.cpp
   rtt_estimator_test.cpp
   session_faults_test.cpp
   session_sim_test.cpp

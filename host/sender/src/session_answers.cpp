@@ -225,8 +225,8 @@ void StreamSession::on_ack_msg(const AckMsg& ack, TimePoint now) {
                     stream_.done_index()));
     } else {
       // A hold we did not ask for: its watchdog (RESUME) or the board's feed hold (wait). The
-      // STATUS says which.
-      commands_.issue(GetStatusMsg{}, now, options_.timing.command_timeout);
+      // STATUS says which; nothing moves meanwhile, so it gets RESUME's long window.
+      commands_.issue(GetStatusMsg{}, now, options_.timing.resume_timeout);
     }
   }
 }
