@@ -87,7 +87,7 @@ TEST(HilSealsend, CodesExactlyOnceWithFaultsInBothDirections) {
                     "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
                     "--rx-garbage-rate", "0.2", "--tx-garbage-rate", "0.2"});
   const SendResult r =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(200));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(200));
   // --exit-after-job: sealsim ends by itself once its last replies have reached sealsend. After
   // a failed job it would not: stop it (SIGTERM) so that its stats and trace are written.
   const std::optional<int> sim_code = r.code == 0 ? sim.wait(seconds(15)) : std::nullopt;
@@ -118,14 +118,14 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
   FirmwareSealsim sim(dir, {"--seed", "7", "--reset-at-index", std::to_string(reset_at), "--trace",
                     dir.file("trace.csv")});
   const SendResult first =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(90));
   ASSERT_EQ(first.code, 6) << first.err;
   const auto summary = summary_of(first.out);
   EXPECT_TRUE(contains(first.err, "reset")) << first.err;
   EXPECT_LE(summary.value("done_index", 0u), reset_at);
   EXPECT_GE(summary.value("acked_index", 0u), reset_at);
   const SendResult second = run_sealsend(
-      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(reset_at), dir.file("job.txt")},
+      dir, {"--port", sim.pty(), "--json", "--home", "--resume-from", std::to_string(reset_at), dir.file("job.txt")},
       seconds(90));
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();
@@ -143,7 +143,7 @@ TEST(HilSealsend, OnlyAnOpenAfterAHangUpResetsTheImage) {
   FirmwareSealsim sim(dir, {"--seed", "25"});
   std::vector<Hello> hellos;
   const auto run_job = [&] {
-    const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+    const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60));
     EXPECT_EQ(r.code, 0) << r.err;
     const auto hello = hello_of(r.out);
     EXPECT_TRUE(hello.has_value()) << r.out;
@@ -184,7 +184,7 @@ TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
   write_codes(dir.file("job.txt"), 400, 21);
   FirmwareSealsim sim(dir, {"--seed", "21", "--hang-at-index", "120", "--trace", dir.file("trace.csv")});
   const SendResult r =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(90));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(90));
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 6) << r.err << "\n" << stats;
   EXPECT_TRUE(contains(r.err, "reset")) << r.err;
@@ -202,7 +202,7 @@ TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {
   write_codes(dir.file("job.txt"), 400, 23);
   FirmwareSealsim sim(dir, {"--seed", "23", "--estop-at-index", "100", "--trace", dir.file("trace.csv")});
   const SendResult r =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60));
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 4) << r.err << "\n" << stats;
   EXPECT_TRUE(contains(r.err, "emergency stop")) << r.err;

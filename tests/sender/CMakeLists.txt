@@ -28,7 +28,7 @@ endif()
 # Integration: the sealsend program against sealsim over a real pty (and against nothing).
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)
-  add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp)
+  add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp machine_cli_test.cpp)
   target_link_libraries(sealsend_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(sealsend_cli_tests PRIVATE
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")

@@ -1,6 +1,7 @@
 // The board's reset when its port is opened (the Mega's DTR auto-reset, as sealsim models it):
 // sealsend leaves HUPCL cleared, so the next sealsend finds the same controller session, while a
-// program that closes the port with HUPCL set makes the next open reset the board.
+// program that closes the port with HUPCL set makes the next open reset the board. Each run is
+// `sealsend where` (a job's runs are tested in sealsend_cli_test and machine_cli_test).
 #include <gtest/gtest.h>
 
 #include <optional>
@@ -12,9 +13,9 @@
 namespace autoseal::sender::testing {
 namespace {
 
-// sealsend streams dir/job.txt to `port`: exit 0, and its HELLO.
+// `sealsend where` on `port`: exit 0, and the controller's HELLO.
 Hello run_job(const TempDir& dir, const std::string& port) {
-  const SendResult r = run_sealsend(dir, {"--port", port, "--json", dir.file("job.txt")}, seconds(30));
+  const SendResult r = run_sealsend(dir, {"--port", port, "--json", "where"}, seconds(30));
   EXPECT_EQ(r.code, 0) << r.err;
   const auto hello = hello_of(r.out);
   EXPECT_TRUE(hello.has_value()) << r.out;

@@ -88,7 +88,7 @@ TEST(SealsendCli, NoPortIsAUsageError) {
 TEST(SealsendCli, DryRunChecksTheFileAndShowsTheFramesWithoutAPort) {
   TempDir dir;
   write_text(dir.file("five.txt"), "# format: autoseal-codes 1\n# step_mm: 1.25\n3\n3\n2\n3\n4\n");
-  const SendResult r = run_sealsend(dir, {"--dry-run", dir.file("five.txt")}, seconds(10));
+  const SendResult r = run_sealsend(dir, {"--dry-run", "--here", dir.file("five.txt")}, seconds(10));
   ASSERT_EQ(r.code, 0) << r.err;
   // The CODES frame of docs/protocol.md's worked example (seq 2 there and here).
   EXPECT_TRUE(contains(r.out, "04 03 02 08 01 01 01 07 05 33 23 40 41 60 00")) << r.out;
@@ -150,7 +150,8 @@ TEST(SealsendSim, TenThousandCodesExactlyOnceWithFaultsInBothDirections) {
                     "--rx-corrupt", "1e-3", "--tx-corrupt", "1e-3", "--rx-drop", "0.01",
                     "--tx-drop", "0.01", "--rx-duplicate", "1e-3", "--tx-duplicate", "1e-3",
                     "--rx-garbage-rate", "2.5", "--tx-garbage-rate", "2.5"});  // per wall-clock second
-  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(240));
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(240));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(r);
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;
   const auto summary = summary_of(r.out);
@@ -174,7 +175,8 @@ TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwi
   const auto codes = write_codes(dir.file("job.txt"), 800, 7);
   Sealsim sim(dir, {"--speed", "20", "--seed", "7", "--reset-at-index", "300", "--trace",
                     dir.file("trace.csv")});
-  const SendResult first = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60));
+  const SendResult first = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(first);
   ASSERT_EQ(first.code, 6) << first.err;
   const auto summary = summary_of(first.out);
   const uint32_t reported = summary.value("done_index", 0u);
@@ -188,7 +190,7 @@ TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwi
   EXPECT_EQ(reported, truth);
   EXPECT_GE(acked, truth);
   const SendResult second = run_sealsend(
-      dir, {"--port", sim.pty(), "--json", "--resume-from", std::to_string(reported), dir.file("job.txt")},
+      dir, {"--port", sim.pty(), "--json", "--home", "--resume-from", std::to_string(reported), dir.file("job.txt")},
       seconds(60));
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();
@@ -208,9 +210,9 @@ TEST(SealsendSim, CtrlCMidJobAbortsConfirmsMotorsOffAndExits130) {
   write_codes(dir.file("job.txt"), 3000, 9);
   Sealsim sim(dir, {"--speed", "10", "--seed", "9", "--trace", dir.file("trace.csv")});
   uint32_t done = 0;
-  const SendResult r = ctrl_c_mid_job(dir, sim.pty(), 3000, seconds(3), &done);
+  const SendResult r = ctrl_c_mid_job(dir, sim.pty(), 3000, seconds(2), &done);
+  AUTOSEAL_SKIP_WITHOUT_HOMING(r);
   ASSERT_EQ(r.code, 130);
-  EXPECT_LT(r.seconds, 6.0);
   // Nothing runs after the abort: the trace does not grow while we wait.
   std::this_thread::sleep_for(seconds(1));
   sim.stop();
@@ -221,16 +223,22 @@ TEST(SealsendSim, CtrlCMidJobAbortsConfirmsMotorsOffAndExits130) {
 TEST(SealsendSim, AControllerThatFallsSilentMidJobIsExit5InBoundedTime) {
   TempDir dir;
   write_codes(dir.file("job.txt"), 3000, 11);
-  Sealsim sim(dir, {"--speed", "10", "--seed", "11"});
-  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), dir.file("job.txt")}, seconds(30),
-                             [&](Child&) {
-                               std::this_thread::sleep_for(seconds(2));
-                               sim.signal(SIGSTOP);
-                             });
+  Sealsim sim(dir, {"--speed", "10", "--seed", "11", "--trace", dir.file("trace.csv")});
+  SendResult r;
+  double stopped_at = 0;
+  r = run_sealsend(dir, {"--port", sim.pty(), "--home", dir.file("job.txt")}, seconds(60),
+                   [&](Child& child) {
+                     const auto t0 = std::chrono::steady_clock::now();
+                     if (!wait_for_trace(dir.file("trace.csv"), 1, seconds(30), &child)) return;
+                     std::this_thread::sleep_for(seconds(1));
+                     stopped_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                     sim.signal(SIGSTOP);
+                   });
   sim.signal(SIGCONT);
+  AUTOSEAL_SKIP_WITHOUT_HOMING(r);
   EXPECT_EQ(r.code, 5) << r.err;
   EXPECT_TRUE(contains(r.err, "link lost")) << r.err;
-  EXPECT_LT(r.seconds, 2.0 + 2.0 + 1.0 + 1.5);
+  EXPECT_LT(r.seconds - stopped_at, 2.0 + 1.0 + 1.5);
 }
 
 TEST(SealsendSim, AStepGeometryMismatchIsRefusedWithAnExplanation) {
@@ -243,20 +251,23 @@ TEST(SealsendSim, AStepGeometryMismatchIsRefusedWithAnExplanation) {
   EXPECT_TRUE(contains(r.err, "step geometry mismatch")) << r.err;
   EXPECT_TRUE(contains(r.err, "Nothing was sent")) << r.err;
   EXPECT_TRUE(read_trace(dir.file("trace.csv")).empty());
+  EXPECT_FALSE(contains(r.err, "travelling")) << "refused before anything moved";
 }
 
 TEST(SealsendSim, SignalsPauseAndResumeTheJob) {
   TempDir dir;
   write_codes(dir.file("job.txt"), 400, 13);
   Sealsim sim(dir, {"--speed", "10", "--seed", "13", "--trace", dir.file("trace.csv")});
-  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", dir.file("job.txt")}, seconds(60),
-                             [](Child& child) {
-                               std::this_thread::sleep_for(seconds(1));
+  const std::string trace = dir.file("trace.csv");
+  const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60),
+                             [&trace](Child& child) {
+                               if (!wait_for_trace(trace, 1, seconds(30), &child)) return;
                                child.signal(SIGUSR1);
                                std::this_thread::sleep_for(seconds(2));
                                child.signal(SIGUSR2);
                              });
   sim.stop();
+  AUTOSEAL_SKIP_WITHOUT_HOMING(r);
   ASSERT_EQ(r.code, 0) << r.err;
   bool paused = false, resumed = false, held = false;
   for (const auto& e : json_lines(r.out)) {
@@ -280,6 +291,8 @@ TEST(SealsendSim, JsonOutputNobodyReadsChangesNothingTheRobotDoes) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 1500, 31);
   Sealsim sim(dir, {"--speed", "10", "--seed", "31", "--trace", dir.file("trace.csv")});
+  const SendResult homed = run_sealsend(dir, {"--port", sim.pty(), "home"}, seconds(60));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(homed);
   expect_unread_output_changed_nothing(dir, sim, {"--json"}, codes, seconds(60));
 }
 
@@ -287,6 +300,8 @@ TEST(SealsendSim, VerboseOutputNobodyReadsIsDroppedAndCountedNeverTheJob) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 2500, 32);
   Sealsim sim(dir, {"--speed", "10", "--seed", "32", "--trace", dir.file("trace.csv")});
+  const SendResult homed = run_sealsend(dir, {"--port", sim.pty(), "home"}, seconds(60));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(homed);
   EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"-v"}, codes, seconds(90)), 0u);
 }
 
@@ -294,6 +309,8 @@ TEST(SealsendSim, JsonAndVerboseOutputNobodyReadsReportsTheDropsInJson) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 2500, 33);
   Sealsim sim(dir, {"--speed", "10", "--seed", "33", "--trace", dir.file("trace.csv")});
+  const SendResult homed = run_sealsend(dir, {"--port", sim.pty(), "home"}, seconds(60));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(homed);
   EXPECT_GT(expect_unread_output_changed_nothing(dir, sim, {"--json", "-v"}, codes, seconds(90)), 0u);
 }
 

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -68,20 +69,53 @@ inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
 
-// A CODES.txt of n codes (all nine values), with a header.
+// Where write_codes' jobs start (the header's start_machine_mm), in the middle of the default
+// 500 x 400 mm travel, and how far their path may wander from it (in steps, each way).
+constexpr double kJobStartXmm = 250.0;
+constexpr double kJobStartYmm = 200.0;
+constexpr int kJobReachXSteps = 150;
+constexpr int kJobReachYSteps = 120;
+
+// A CODES.txt of n codes (all nine values), with a header that says where it starts
+// (start_machine_mm). The path stays within kJobReach*Steps of its start, so it lies inside the
+// travel: a code that would leave that box is replaced by its opposite.
 inline std::vector<int> write_codes(const std::string& path, size_t n, uint64_t seed, double step_mm = 1.25) {
   std::mt19937_64 random(seed);
   std::vector<int> codes;
   std::ostringstream text;
   text << "# format: autoseal-codes 1\n# source: sealsend tests\n# step_mm: " << step_mm
-       << "\n# count: " << n << "\n";
+       << "\n# start_machine_mm: " << kJobStartXmm << " " << kJobStartYmm << "\n# count: " << n << "\n";
+  // dx, dy of codes 0..8 (direction_code.h): stop, NW, N, NE, E, SE, S, SW, W.
+  static constexpr int kDx[9] = {0, -1, 0, 1, 1, 1, 0, -1, -1};
+  static constexpr int kDy[9] = {0, 1, 1, 1, 0, -1, -1, -1, 0};
+  static constexpr int kOpposite[9] = {0, 5, 6, 7, 8, 1, 2, 3, 4};
+  int x = 0, y = 0;
   for (size_t i = 0; i < n; ++i) {
-    codes.push_back(static_cast<int>(random() % 9));
+    int code = static_cast<int>(random() % 9);
+    if (std::abs(x + kDx[code]) > kJobReachXSteps || std::abs(y + kDy[code]) > kJobReachYSteps) {
+      code = kOpposite[code];
+    }
+    x += kDx[code];
+    y += kDy[code];
+    codes.push_back(code);
     text << codes.back() << "\n";
   }
   write_text(path, text.str());
   return codes;
 }
+
+inline bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+// Until the controller core implements HOME (issue 10's core part, merged separately), sealsend
+// says so and exits 3; a test that needs homing is then skipped, naming why.
+#define AUTOSEAL_SKIP_WITHOUT_HOMING(result)                                                   \
+  do {                                                                                         \
+    if ((result).code == 3 && ::autoseal::sender::testing::contains((result).err, "does not know HOME")) { \
+      GTEST_SKIP() << "the controller core does not implement HOME yet: " << (result).err;    \
+    }                                                                                          \
+  } while (0)
 
 struct TraceRow {
   uint32_t index;
@@ -241,17 +275,34 @@ inline void expect_each_index_once(const std::vector<TraceRow>& trace, const std
   for (const auto& [index, times] : seen) EXPECT_EQ(times, 1) << "index " << index;
 }
 
-// sealsend on `pty` streaming the `codes`-code job in dir/job.txt, Ctrl-C (SIGINT) after `after`:
-// exit 130 with the motors confirmed off part way through. Returns the run and, in *done, the
-// index below which codes were executed.
+// Waits (up to `limit`, and while `child` runs) until sealsim's trace holds at least `rows` codes;
+// false if it never did.
+inline bool wait_for_trace(const std::string& path, size_t rows, std::chrono::milliseconds limit,
+                           Child* child = nullptr) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (read_trace(path).size() >= rows) return true;
+    if (child != nullptr && !child->running()) return false;
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  return false;
+}
+
+// sealsend on `pty` streaming the `codes`-code job in dir/job.txt (homing first when needed),
+// Ctrl-C (SIGINT) `after` the job's first code ran (dir/trace.csv): exit 130 with the motors
+// confirmed off part way through. Returns the run and, in *done, the index below which codes were
+// executed.
 inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uint32_t codes,
                                  std::chrono::milliseconds after, uint32_t* done) {
   *done = 0;
-  SendResult r = run_sealsend(dir, {"--port", pty, "--json", dir.file("job.txt")}, seconds(30),
-                              [after](Child& child) {
+  const std::string trace = dir.file("trace.csv");
+  SendResult r = run_sealsend(dir, {"--port", pty, "--json", "--home", dir.file("job.txt")}, seconds(60),
+                              [after, trace](Child& child) {
+                                if (!wait_for_trace(trace, 1, seconds(30), &child)) return;
                                 std::this_thread::sleep_for(after);
                                 child.signal(SIGINT);
                               });
+  if (r.code == 3 && contains(r.err, "does not know HOME")) return r;  // AUTOSEAL_SKIP_WITHOUT_HOMING
   EXPECT_EQ(r.code, 130) << r.err;
   const auto summary = summary_of(r.out);
   EXPECT_TRUE(summary.value("motors_off_confirmed", false)) << r.out;
@@ -259,10 +310,6 @@ inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uin
   EXPECT_GT(*done, 0u);
   EXPECT_LT(*done, codes);
   return r;
-}
-
-inline bool contains(const std::string& text, const std::string& what) {
-  return text.find(what) != std::string::npos;
 }
 
 // sealsend with stdout and stderr each into a one-page pipe that nobody reads while the job runs
@@ -282,7 +329,7 @@ struct UnreadOutputRun {
 inline UnreadOutputRun run_with_unread_output(const TempDir& dir, Sealsim& sim,
                                               std::vector<std::string> args, size_t codes,
                                               std::chrono::milliseconds job_limit) {
-  std::vector<std::string> argv = {kSealsend, "--port", sim.pty()};
+  std::vector<std::string> argv = {kSealsend, "--port", sim.pty(), "--home"};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back(dir.file("job.txt"));
   UnreadOutputRun r;
