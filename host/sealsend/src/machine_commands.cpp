@@ -134,8 +134,8 @@ int home_command(Machine& machine) {
   std::string text = "homed";
   if (r.outcome.code == ExitCode::kDone && r.status && r.hello) {
     const MachineGeometry g = MachineGeometry::of(*r.hello);
-    text = "homed: machine zero set; the carriage is at " + sender::mm_text(position_mm(*r.status, g)) +
-           ", travel " + g.travel_text();
+    text = "the carriage is at " + sender::mm_text(position_mm(*r.status, g)) + " in the travel " +
+           g.travel_text();
   }
   return finish_verb(machine.reporter(), "home", r.outcome, text);
 }
@@ -499,7 +499,7 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
         if (file.step_mm && std::fabs(*file.step_mm * 1000.0 - hello.step_um) > 0.5) {
           stop(session, now, to_int(ExitCode::kUsageOrBadFile),
                format("step geometry mismatch: %s was made for %.4g mm per code (header step_mm) "
-                      "but this controller moves %.4g mm per code; nothing moved. Regenerate the "
+                      "but this controller moves %.4g mm per code. Nothing was sent, nothing moved. Regenerate the "
                       "codes with a %.4g mm step, or connect the machine the file was made for.",
                       file_name.c_str(), *file.step_mm, g.step_mm(), g.step_mm()));
           return;

@@ -139,6 +139,10 @@ void Reporter::on_invalid_frame(const char* problem, std::span<const uint8_t> wi
 }
 
 void Reporter::on_hello(const HelloMsg& h) {
+  // One run talks to one controller through several sessions (the machine's, the job's): its
+  // HELLO is reported once per controller session.
+  if (h.session_id == last_hello_session_) return;
+  last_hello_session_ = h.session_id;
   const std::string text = format(
       "controller: protocol %u, firmware %u.%u.%u, session 0x%08X, queue %u codes, step %.4g mm "
       "(%u counts), %u codes per frame, reset cause %s",

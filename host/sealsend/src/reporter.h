@@ -81,6 +81,7 @@ class Reporter : public sender::SessionObserver {
   sender::TimePoint last_plain_{};
   uint32_t last_plain_done_ = 0;
   std::optional<ControllerState> last_state_;
+  uint32_t last_hello_session_ = 0;
   OutputQueue output_;  // last: constructed after, closed before the fields its gap note reads
 };
 
