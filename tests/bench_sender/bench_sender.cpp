@@ -5,6 +5,7 @@
 // default 50). Prints figures; not a timed test.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -82,8 +83,19 @@ void print_over_pty(double speed) {
   fs::create_directories(dir);
   {
     std::ofstream f(dir / "job.txt");
-    f << "# format: autoseal-codes 1\n# step_mm: 1.25\n";
-    for (DirectionCode c : testing::make_codes(kCodes, 2)) f << int(to_value(c)) << "\n";
+    // The job starts mid-travel and stays inside it (a code that would wander more than 150
+    // steps from the start goes the opposite way), as sealsend requires of a path.
+    f << "# format: autoseal-codes 1\n# step_mm: 1.25\n# start_machine_mm: 250 200\n";
+    static constexpr uint8_t kOpposite[9] = {0, 5, 6, 7, 8, 1, 2, 3, 4};
+    int x = 0, y = 0;
+    for (DirectionCode c : testing::make_codes(kCodes, 2)) {
+      uint8_t v = to_value(c);
+      const StepDelta d = delta_of(c);
+      if (std::abs(x + d.dx) > 150 || std::abs(y + d.dy) > 120) v = kOpposite[v];
+      x += delta_of(direction_code_from_value(v)).dx;
+      y += delta_of(direction_code_from_value(v)).dy;
+      f << int(v) << "\n";
+    }
   }
   const std::string speed_text = std::to_string(speed);
   testing::Child sim({SEALSIM_PATH, "--baud", "115200", "--speed", speed_text, "--seed", "3"},
@@ -94,7 +106,7 @@ void print_over_pty(double speed) {
     if (text.find('\n') != std::string::npos) pty = text.substr(0, text.find('\n'));
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  testing::Child send({SEALSEND_PATH, "--port", pty, "--json", (dir / "job.txt").string()},
+  testing::Child send({SEALSEND_PATH, "--port", pty, "--json", "--home", (dir / "job.txt").string()},
                       (dir / "send.out").string(), (dir / "send.err").string());
   const auto rc = send.wait(std::chrono::minutes(20));
   sim.signal(SIGTERM);

@@ -295,7 +295,7 @@ int run_job_command(const Options& opt) {
                         resume = "sealsend --port " + quote(opt.common.port) +
                                  (opt.common.baud != 115200 ? " --baud " + std::to_string(opt.common.baud) : "") +
                                  (o.code == ExitCode::kControllerFault ? " --clear-fault" : "") +
-                                 (o.code == ExitCode::kControllerReset ? " --home" : "") +
+                                 " --home" +  // a reset or a limit fault loses the homing
                                  (request.from_header ? "" : start_option) +
                                  " --resume-from " + std::to_string(o.done_index) + " " +
                                  quote(opt.file);
