@@ -195,8 +195,7 @@ int where_command(Machine& machine) {
                    (s.flags & kFlagNozzleDown) ? "down" : "up");
     text += format("settings:  %s%s\n", settings_origin_name(s.settings_origin),
                    (s.flags & kFlagSettingsUnsaved) ? ", changed and not saved" : "");
-    std::fputs(text.c_str(), stdout);
-    std::fflush(stdout);
+    out.text(text);
   }
   return to_int(ExitCode::kDone);
 }
@@ -353,8 +352,7 @@ int config_list_command(Machine& machine) {
                    v != s.default_value ? format(" (default %d)", s.default_value).c_str() : "",
                    s.meaning);
   }
-  std::fputs(text.c_str(), stdout);
-  std::fflush(stdout);
+  out.text(text);
   return 0;
 }
 

@@ -109,6 +109,8 @@ void Reporter::error(const std::string& text) {
   output_.keep(STDERR_FILENO, "sealsend: error: " + text + "\n");
 }
 
+void Reporter::text(const std::string& text) { output_.keep(STDOUT_FILENO, clear_bar() + text); }
+
 void Reporter::live_line(const std::string& text) {
   if (!options_.tty || options_.json) return;
   output_.transient(STDOUT_FILENO, "\r\033[K" + text);

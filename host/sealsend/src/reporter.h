@@ -49,6 +49,8 @@ class Reporter : public sender::SessionObserver {
   void info(const std::string& text);
   void error(const std::string& text);
   void event(nlohmann::json j);  // --json only: adds "t" and prints one line (may be dropped)
+  // A verb's result text on stdout, in order with the other output and never dropped.
+  void text(const std::string& text);
   // A line redrawn in place on a terminal (the jog's live position); nothing otherwise.
   void live_line(const std::string& text);
 
