@@ -420,5 +420,19 @@ TEST(MachineSession, ClearFaultAtConnectWhenAsked) {
   EXPECT_TRUE(b.session.idle());
 }
 
+TEST(MachineSession, AStaleJobIsAbortedUntilTheMotorsAreOffWithAFreshSeqWhenTakenForARepeat) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kHold, true));
+  b.session.enqueue(MachineOp::abort_job(), at_ms(30));
+  const uint8_t first = b.last(MessageType::kAbort).seq;
+  b.answer(b.ack(MessageType::kAbort, ControllerState::kHold), 31);  // a repeat to the controller
+  ASSERT_EQ(b.wire.count(MessageType::kAbort), 2u);
+  EXPECT_NE(b.last(MessageType::kAbort).seq, first);
+  EXPECT_FALSE(b.session.idle());
+  b.answer(b.ack(MessageType::kAbort, ControllerState::kIdle), 33);
+  EXPECT_TRUE(b.session.idle());
+  EXPECT_FALSE(b.session.finished());
+}
+
 }  // namespace
 }  // namespace autoseal::sender

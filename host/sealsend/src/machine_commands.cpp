@@ -437,6 +437,7 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
                 const JobStartRequest& request, sender::Job* job) {
   Reporter& out = machine.reporter();
   enum class Stage { kCheck, kHomed, kTravelled, kDone } stage = Stage::kCheck;
+  bool aborted_stale = false;  // a job an earlier run left was aborted once
   std::optional<LocalEnding> local;
   sender::LatticePoint start{};  // where code 0 starts (--start, header) or code first (--here)
   sender::LatticePoint first_point{};  // where code first_index starts
@@ -502,7 +503,31 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
                       file_name.c_str(), *file.step_mm, g.step_mm(), g.step_mm()));
           return;
         }
-        const bool homed = (session.last_status()->flags & kFlagHomed) != 0;
+        const StatusMsg& status = *session.last_status();
+        if (status.state == ControllerState::kRunning || status.state == ControllerState::kStopping ||
+            status.state == ControllerState::kHold) {
+          if (aborted_stale) {
+            stop(session, now, to_int(ExitCode::kControllerFault),
+                 format("the controller still holds a job (state %s) after ABORT",
+                        controller_state_name(status.state)));
+            return;
+          }
+          aborted_stale = true;
+          out.info(format("the controller still held a job from an earlier run (state %s, codes "
+                          "below %u of %u executed); sending ABORT first",
+                          controller_state_name(status.state), status.done_index, status.end_index));
+          session.enqueue(MachineOp::abort_job(), now);
+          session.enqueue(MachineOp::status(), now);
+          return;
+        }
+        if (status.state == ControllerState::kFault) {
+          stop(session, now, to_int(ExitCode::kControllerFault),
+               format("the controller is in FAULT (%s); its motors are off. Nothing moved. Remove "
+                      "the cause, then run again with --clear-fault",
+                      fault_description(status.fault, status.internal_fault, status.fault_detail)));
+          return;
+        }
+        const bool homed = (status.flags & kFlagHomed) != 0;
         if (!request.here && !plan_start(session, now)) return;
         if (!homed) {
           if (!request.home_first) {

@@ -28,6 +28,7 @@ const char* op_name(Kind kind) {
     case Kind::kGetSetting: return "GET_SETTING";
     case Kind::kSetSetting: return "SET_SETTING";
     case Kind::kSaveSettings: return "SAVE_SETTINGS";
+    case Kind::kAbortJob: return "ABORT";
   }
   return "?";
 }
@@ -99,6 +100,12 @@ MachineOp MachineOp::set_setting(uint8_t id, int32_t value) {
 MachineOp MachineOp::save_settings() {
   MachineOp op;
   op.kind = Kind::kSaveSettings;
+  return op;
+}
+
+MachineOp MachineOp::abort_job() {
+  MachineOp op;
+  op.kind = Kind::kAbortJob;
   return op;
 }
 
@@ -369,6 +376,10 @@ void MachineSession::issue_op(TimePoint now) {
     case Kind::kSaveSettings:
       commands_.issue(SaveSettingsMsg{}, now, window);
       return;
+    case Kind::kAbortJob:
+      abort_reissues_ = 0;
+      commands_.issue(AbortMsg{}, now, window);
+      return;
   }
 }
 
@@ -409,6 +420,17 @@ void MachineSession::op_accepted(const AckMsg& ack, TimePoint now) {
       return;
     case Kind::kSaveSettings:
       phase_ = MachinePhase::kWatching;
+      return;
+    case Kind::kAbortJob:
+      if (motors_off(ack.state)) {
+        op_done(now);
+      } else if (++abort_reissues_ <= CommandChannel::kMaxReissues) {
+        commands_.reissue(AbortMsg{}, now);  // taken for a repeat: again with a fresh seq
+      } else {
+        fail(ExitCode::kPortError,
+             format("the controller acknowledged ABORT three times without stopping (state %s)",
+                    controller_state_name(ack.state)));
+      }
       return;
     case Kind::kStatus:
     case Kind::kGetSetting:

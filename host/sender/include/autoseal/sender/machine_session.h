@@ -61,6 +61,7 @@ struct MachineOp {
     kGetSetting,
     kSetSetting,
     kSaveSettings,
+    kAbortJob,  // ABORT of a job an earlier run left (RUNNING, HOLD): waits for motors off
   };
   Kind kind = Kind::kStatus;
   uint8_t axes = kHomeX | kHomeY;
@@ -79,6 +80,7 @@ struct MachineOp {
   static MachineOp get_setting(uint8_t id);
   static MachineOp set_setting(uint8_t id, int32_t value);
   static MachineOp save_settings();
+  static MachineOp abort_job();
 };
 
 enum class MachinePhase : uint8_t {
