@@ -204,6 +204,8 @@ class Sealsim {
     std::vector<std::string> argv = {kSealsim};
     argv.insert(argv.end(), prefix.begin(), prefix.end());
     argv.insert(argv.end(), args.begin(), args.end());
+    // An earlier sealsim's output would pass for this one's until the child truncates it.
+    std::remove(out_.c_str());
     child_.emplace(argv, out_, dir.file("sealsim.err"));
     const auto deadline = std::chrono::steady_clock::now() + seconds(10);
     while (std::chrono::steady_clock::now() < deadline) {

@@ -87,7 +87,8 @@ void EepromStore::close(const Machine& machine) {
 
 void EepromStore::write(const std::vector<uint8_t>& bytes) {
   try {
-    std::filesystem::create_directories(path_.parent_path());
+    // A bare file name lives in the current directory: nothing to create.
+    if (!path_.parent_path().empty()) std::filesystem::create_directories(path_.parent_path());
     write_file_atomically(path_, std::string_view(reinterpret_cast<const char*>(bytes.data()),
                                                   bytes.size()));
     stored_ = bytes;
