@@ -10,9 +10,9 @@ namespace autoseal {
 namespace core {
 
 bool Controller::code_reached(uint32_t index, LatticePoint target, bool settle) const {
-  const StepDelta d = delta_of(queue_.at(index));
+  const StepDelta d = step_delta(queue_.at(index));
   const bool has_next = index + 1 < queue_.next_index();
-  const StepDelta next = has_next ? delta_of(queue_.at(index + 1)) : StepDelta{0, 0};
+  const StepDelta next = has_next ? step_delta(queue_.at(index + 1)) : StepDelta{0, 0};
   const int32_t cps = counts_per_step_;
   const int32_t error[2] = {measured_x() - target.x * cps, measured_y() - target.y * cps};
   const int32_t direction[2] = {d.dx, d.dy};
@@ -50,7 +50,7 @@ void Controller::complete_codes() {
   uint32_t reached_end = first;
   LatticePoint reached_target = target;
   for (uint32_t index = first; index < passed; ++index) {
-    const StepDelta d = delta_of(queue_.at(index));
+    const StepDelta d = step_delta(queue_.at(index));
     target.x += d.dx;
     target.y += d.dy;
     // The job's last code, and every code in stop-and-go mode, ends at rest on its target.
@@ -62,7 +62,7 @@ void Controller::complete_codes() {
   }
   for (uint32_t index = first; index < reached_end; ++index) {
     const DirectionCode code = queue_.at(index);
-    const StepDelta d = delta_of(code);
+    const StepDelta d = step_delta(code);
     done_position_.x += d.dx;
     done_position_.y += d.dy;
     queue_.pop();

@@ -159,7 +159,7 @@ uint32_t Controller::soft_limit_end(uint32_t available_end) {
   // Each code is checked once, when it comes within reach of the reference: its target lattice
   // point must lie in [0, travel steps] on both axes.
   while (limit_checked_index_ < available_end && soft_limit_index_ == UINT32_MAX) {
-    const StepDelta d = delta_of(queue_.at(limit_checked_index_));
+    const StepDelta d = step_delta(queue_.at(limit_checked_index_));
     const LatticePoint p = {limit_checked_point_.x + d.dx, limit_checked_point_.y + d.dy};
     if (!inside_travel(p.x, p.y, true)) {
       soft_limit_index_ = limit_checked_index_;

@@ -24,7 +24,20 @@ uint32_t braking_room(int32_t accel, int32_t distance) {
   return (a2 != 0 && d > UINT32_MAX / a2) ? UINT32_MAX : a2 * d;
 }
 
+constexpr StepDelta kStepDeltas[kDirectionCodeCount] = {
+    {0, 0}, {-1, 1}, {0, 1}, {1, 1}, {1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}};
+
+constexpr bool step_deltas_match(uint8_t value) {
+  return value == kDirectionCodeCount ||
+         (kStepDeltas[value].dx == kDirectionCodeTable[value].delta.dx &&
+          kStepDeltas[value].dy == kDirectionCodeTable[value].delta.dy &&
+          step_deltas_match(static_cast<uint8_t>(value + 1)));
+}
+static_assert(step_deltas_match(0), "kStepDeltas is direction_code.h's table's deltas");
+
 }  // namespace
+
+StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
 
 uint32_t isqrt32(uint32_t value) {
   uint32_t root = 0;
@@ -46,8 +59,8 @@ int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const Control
   if (!config.blend || from == DirectionCode::kStop || to == DirectionCode::kStop) {
     return 0;
   }
-  const StepDelta a = delta_of(from);
-  const StepDelta b = delta_of(to);
+  const StepDelta a = step_delta(from);
+  const StepDelta b = step_delta(to);
   const int32_t change = max32(abs32(a.dx - b.dx), abs32(a.dy - b.dy));
   if (change == 0) {
     return config.cruise_speed_q8;
@@ -134,7 +147,7 @@ void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool st
   progress_q8_ += speed_q8_;
   // Pass every segment the reference finished this tick (several only for zero-length stops).
   while (progress_q8_ >= segment_length_q8(current)) {
-    const StepDelta d = delta_of(current);
+    const StepDelta d = step_delta(current);
     progress_q8_ -= segment_length_q8(current);
     segment_start_.x += d.dx;
     segment_start_.y += d.dy;
@@ -149,8 +162,8 @@ void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool st
     }
     current = queue.at(index_);
   }
-  direction_x_ = delta_of(current).dx;
-  direction_y_ = delta_of(current).dy;
+  direction_x_ = step_delta(current).dx;
+  direction_y_ = step_delta(current).dy;
   if (speed_q8_ == 0 && progress_q8_ == 0) {
     direction_x_ = 0;
     direction_y_ = 0;

@@ -23,6 +23,11 @@ struct LatticePoint {
 
 uint32_t isqrt32(uint32_t value);
 
+// delta_of(code) (direction_code.h) from one table of the deltas alone, defined in motion.cpp:
+// direction_code.h's table has a copy in every file that reads it (three in the AVR image's RAM
+// and flash, 63 bytes each, the compass names included); this one is 18 bytes, once.
+StepDelta step_delta(DirectionCode code);
+
 // Per-axis velocity change a code boundary asks for, as a speed limit along the path (Q8).
 int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const ControllerConfig& config);
 
