@@ -25,7 +25,13 @@ set(CMAKE_CXX_FLAGS_INIT "${_avr_flags} -fno-exceptions -fno-rtti -fno-threadsaf
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-mmcu=${AVR_MCU} -Wl,--gc-sections")
 # -mcall-prologues, -mrelax: shared register save/restore, short calls (~300 bytes);
 # -fno-split-wide-types: avr-gcc 5.4 otherwise bloats 32-bit arithmetic (~3 KB on this image).
-set(_avr_size_flags "-Os -flto -mcall-prologues -mrelax -fno-split-wide-types")
+# -mstrict-X, -fno-move-loop-invariants, -fno-tree-ter: fewer 32-bit values kept live across
+# statements and loops on an 8-bit machine with 32 registers, so fewer spills and reloads: -380
+# bytes together, and the worst control and main-loop passes no slower (measured in simavr over
+# homing, MOVE_TO, a job and jogs). -fno-tree-loop-optimize would save ~90 bytes more but makes
+# the main-loop pass ~2000 cycles slower.
+set(_avr_size_flags "-Os -flto -mcall-prologues -mrelax -fno-split-wide-types -mstrict-X \
+-fno-move-loop-invariants -fno-tree-ter")
 set(CMAKE_C_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_CXX_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_EXE_LINKER_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
