@@ -24,8 +24,10 @@ TEST(CodeQueue, PushPackedEqualsPushingEachCode) {
     // Start the queue anywhere in the ring (odd and even), partly filled.
     const uint32_t start = static_cast<uint32_t>(rng() % 3000);
     const uint16_t filled = static_cast<uint16_t>(rng() % CodeQueue::kCapacity);
-    CodeQueue packed_queue;
-    CodeQueue reference;
+    CodeQueueStorage packed_storage{};
+    CodeQueueStorage reference_storage{};
+    CodeQueue packed_queue(packed_storage);
+    CodeQueue reference(reference_storage);
     packed_queue.reset(start);
     reference.reset(start);
     for (uint16_t i = 0; i < filled; ++i) {
@@ -53,7 +55,8 @@ TEST(CodeQueue, PushPackedEqualsPushingEachCode) {
 }
 
 TEST(CodeQueue, PushPackedStopsWhenFull) {
-  CodeQueue q;
+  CodeQueueStorage storage{};
+  CodeQueue q(storage);
   q.reset(7);
   const std::vector<uint8_t> packed(CodeQueue::kCapacity, 0x22);
   EXPECT_EQ(q.push_packed(packed.data(), 0, 2 * CodeQueue::kCapacity), CodeQueue::kCapacity);

@@ -62,7 +62,8 @@ TEST(SpscRing, ARunGoesInWholeAcrossTheWrapOrNotAtAll) {
 }
 
 TEST(CodeQueue, NibblePackedByAbsoluteIndex) {
-  core::CodeQueue q;
+  core::CodeQueueStorage storage{};
+  core::CodeQueue q(storage);
   q.reset(1001);  // odd first index: slots start in a low nibble
   for (uint32_t i = 0; i < core::CodeQueue::kCapacity; ++i) {
     ASSERT_TRUE(q.push(direction_code_from_value(static_cast<uint8_t>(i % 9))));

@@ -61,7 +61,9 @@ struct StandInBoard {
 }  // namespace
 
 int main() {
-  static autoseal::core::Controller controller(g_rx, g_tx, autoseal::core::ControllerConfig());
+  static autoseal::core::CodeQueueStorage queue_storage;
+  static autoseal::core::Controller controller(g_rx, g_tx, queue_storage,
+                                               autoseal::core::ControllerConfig());
   StandInBoard board;
   autoseal::core::load_settings(board, controller);
   controller.boot(0x12345678u, autoseal::ResetCause::kPowerOn);

@@ -17,11 +17,26 @@
 namespace autoseal {
 namespace core {
 
+constexpr uint16_t kCodeQueueCapacity = AUTOSEAL_QUEUE_CAPACITY;
+static_assert(kCodeQueueCapacity >= 2 && kCodeQueueCapacity <= 32768 &&
+                  (kCodeQueueCapacity & (kCodeQueueCapacity - 1)) == 0,
+              "AUTOSEAL_QUEUE_CAPACITY must be a power of two in 2..32768");
+
+// The queue's codes, two a byte. Apart from the queue, so that a controller initialized at
+// compile time (the AVR image's, whose initial image is stored in flash as .data) does not carry
+// 256 zero bytes in it: the board keeps this zero-initialized (.bss).
+struct CodeQueueStorage {
+  uint8_t packed[kCodeQueueCapacity / 2];
+};
+
 class CodeQueue {
  public:
-  static constexpr uint16_t kCapacity = AUTOSEAL_QUEUE_CAPACITY;
-  static_assert(kCapacity >= 2 && kCapacity <= 32768 && (kCapacity & (kCapacity - 1)) == 0,
-                "AUTOSEAL_QUEUE_CAPACITY must be a power of two in 2..32768");
+  static constexpr uint16_t kCapacity = kCodeQueueCapacity;
+
+  // The queue's codes live in `storage`, which must outlive it; one queue a storage.
+  explicit constexpr CodeQueue(CodeQueueStorage& storage) : packed_(storage.packed) {}
+  CodeQueue(const CodeQueue&) = delete;
+  CodeQueue& operator=(const CodeQueue&) = delete;
 
   // Empties the queue; the next code pushed gets index `first_index`.
   void reset(uint32_t first_index);
@@ -46,7 +61,7 @@ class CodeQueue {
   bool pop();
 
  private:
-  uint8_t packed_[kCapacity / 2] = {};
+  uint8_t* packed_;
   uint32_t done_ = 0;
   uint32_t next_ = 0;
 };

@@ -112,8 +112,10 @@ class Controller {
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
   // no start-up code storing every member (~900 bytes of the AVR image).
   // `config` is the image's defaults: what the settings are when the EEPROM holds none.
-  constexpr Controller(SerialRx& rx, SerialTx& tx, const ControllerConfig& config)
-      : rx_(rx), tx_(tx), config_(config) {
+  // `queue_storage` holds the code queue's codes (code_queue.h); it must outlive the controller.
+  constexpr Controller(SerialRx& rx, SerialTx& tx, CodeQueueStorage& queue_storage,
+                       const ControllerConfig& config)
+      : rx_(rx), tx_(tx), config_(config), queue_(queue_storage) {
     derive_config();
   }
 
