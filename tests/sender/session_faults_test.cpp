@@ -11,6 +11,7 @@
 namespace autoseal::sender {
 namespace {
 
+using testing::job_of;
 using testing::make_codes;
 using testing::RecordingObserver;
 using testing::SimHarness;
@@ -20,10 +21,11 @@ class SessionSimLossy : public ::testing::TestWithParam<uint64_t> {};
 TEST_P(SessionSimLossy, ExactlyOnceInOrderWithFaultsBothWays) {
   const uint64_t seed = GetParam();
   SimHarness sim(seed);
-  sim.make_lossy();
+  sim.make_lossy();  // for the job: prepared() homes and travels to the start on a clean line
   const auto codes = make_codes(1500, seed);
   ChaosLog obs(sim);
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 37)), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, static_cast<uint8_t>(seed * 37)), sim, obs);
   sim.run(s, 400'000);
   ASSERT_TRUE(s.finished());
   ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message << "\n" << obs.text;
@@ -44,10 +46,11 @@ class SessionSimChaos : public ::testing::TestWithParam<uint64_t> {};
 TEST_P(SessionSimChaos, EveryIndexOnceInOrderWhateverTheLineAndTheUserDo) {
   const uint64_t seed = GetParam();
   SimHarness sim(seed + 1000);
-  sim.make_lossy();
+  sim.make_lossy();  // for the job: prepared() homes and travels to the start on a clean line
   const auto codes = make_codes(600, seed + 1000);
   ChaosLog obs(sim);
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 11)), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, static_cast<uint8_t>(seed * 11)), sim, obs);
   std::mt19937_64 random(seed);
   const auto chance = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(random) < p; };
   uint64_t cut_until = 0;
@@ -91,7 +94,8 @@ TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
     if (d.index + 1 == kResetAfter) reset_due = true;
   };
   RecordingObserver obs;
-  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(3), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession first(job, prepared(sim, job, 3), sim, obs);
   sim.run(first, 120'000, [&](uint64_t) {
     if (reset_due) {
       reset_due = false;
@@ -113,8 +117,11 @@ TEST(SessionSim, ControllerResetStopsWithTheKnownIndexAndResumeCompletesOnce) {
   sim.idle(2000);
   ASSERT_EQ(sim.executed.size(), truth);
 
-  // The user puts the robot back at the start of the next code and resumes where sealsend said.
-  StreamSession second(Job{codes, reported, 1.25}, options_with_seq(90), sim, obs);
+  // The reset lost the homing. The user resumes where sealsend said, as sealsend's resume
+  // command does: home again, travel to the start of code `reported`, then the job.
+  EXPECT_FALSE(sim.machine().controller().homed());
+  const Job rest = job_of(codes, reported, 1.25);
+  StreamSession second(rest, prepared(sim, rest, 90), sim, obs);
   sim.run(second, 120'000);
   ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message;
   expect_exactly_once(sim.executed, codes);
@@ -130,7 +137,8 @@ Outcome run_into_reset(SimHarness& sim, ResetCause cause, bool hello_lost) {
     if (d.index + 1 == 150) reset_due = true;
   };
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(11), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 11), sim, obs);
   sim.run(s, 120'000, [&](uint64_t ms) {
     if (reset_due) {
       reset_due = false;
@@ -162,7 +170,8 @@ TEST_P(SessionSimLossyReset, TheReportHoldsTheTruthAndResumingCompletesOnce) {
     if (d.index + 1 == reset_after) reset_due = true;
   };
   ChaosLog obs(sim);
-  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 13)), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession first(job, prepared(sim, job, static_cast<uint8_t>(seed * 13)), sim, obs);
   sim.run(first, 400'000, [&](uint64_t) {
     if (reset_due) {
       reset_due = false;
@@ -181,8 +190,11 @@ TEST_P(SessionSimLossyReset, TheReportHoldsTheTruthAndResumingCompletesOnce) {
     EXPECT_GE(o.acked_index, truth) << o.message;
   }
   sim.on_code_done = nullptr;
+  // Homed is lost on a reset: home again and travel to code `truth`'s start (on a clean line),
+  // then the rest of the job on the lossy line.
   ChaosLog obs2(sim);
-  StreamSession second(Job{codes, truth, 1.25}, options_with_seq(static_cast<uint8_t>(seed * 13 + 100)), sim, obs2);
+  const Job rest = job_of(codes, truth, 1.25);
+  StreamSession second(rest, prepared(sim, rest, static_cast<uint8_t>(seed * 13 + 100)), sim, obs2);
   sim.run(second, 400'000);
   ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message << "\n" << obs2.text;
   expect_exactly_once(sim.executed, codes);

@@ -29,6 +29,16 @@ inline SessionOptions options_with_seq(uint8_t seq) {
   o.first_seq = seq;
   return o;
 }
+// Prepares the machine for `job` (testing::prepare_job: the machine session's HOME when not homed
+// and MOVE_TO the job's start, on a clean line, machine seqs from `seq`) and checks that it
+// worked; returns the options for the job's StreamSession (seqs going on from the preparation's).
+inline SessionOptions prepared(testing::SimHarness& sim, const Job& job, uint8_t seq) {
+  const testing::Prepared p = testing::prepare_job(sim, job, seq);
+  EXPECT_EQ(p.outcome.code, ExitCode::kDone) << "preparing the job: " << p.outcome.message;
+  EXPECT_TRUE(sim.machine().controller().homed());
+  return p.options;
+}
+
 // Logs, with the simulated time, a test's events, sealsend's notices, the commands it sends and
 // the controller's states, for a failure's message.
 class ChaosLog : public testing::RecordingObserver {

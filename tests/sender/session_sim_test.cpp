@@ -14,6 +14,7 @@
 namespace autoseal::sender {
 namespace {
 
+using testing::job_of;
 using testing::make_codes;
 using testing::RecordingObserver;
 using testing::SimHarness;
@@ -23,7 +24,8 @@ TEST(SessionSim, CompletesACleanJobExactlyOnceWithinCredit) {
   SimHarness sim(1);
   const auto codes = make_codes(600, 1);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(7), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 7), sim, obs);
   sim.run(s, 120'000);
   ASSERT_TRUE(s.finished());
   EXPECT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
@@ -41,13 +43,18 @@ TEST(SessionSim, HeartbeatsKeepTheLineBusyAtLeastEvery100msDuringTheJob) {
   SimHarness sim(2);
   const auto codes = make_codes(100, 2);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   sim.run(s, 60'000);
   ASSERT_EQ(s.outcome().code, ExitCode::kDone);
   EXPECT_GT(s.stats().heartbeats, 10u);
-  // From the first CODES frame to the end, no gap over the heartbeat interval.
+  // From the first CODES frame to the end, no gap over the heartbeat interval (write_times holds
+  // the job's writes: the lone 0x00, then one per frame sent).
+  const auto first_codes = std::find(obs.sent_types.begin(), obs.sent_types.end(),
+                                     static_cast<uint8_t>(MessageType::kCodes));
+  ASSERT_NE(first_codes, obs.sent_types.end());
   Duration worst{0};
-  for (size_t i = 3; i < sim.write_times.size(); ++i) {
+  for (size_t i = 2 + static_cast<size_t>(first_codes - obs.sent_types.begin()); i < sim.write_times.size(); ++i) {
     worst = std::max(worst, std::chrono::duration_cast<Duration>(sim.write_times[i] - sim.write_times[i - 1]));
   }
   EXPECT_LE(worst, milliseconds(101));
@@ -57,7 +64,8 @@ TEST(SessionSim, AbortSendsAbortAndConfirmsMotorsOff) {
   SimHarness sim(6);
   const auto codes = make_codes(400, 6);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   sim.run(s, 120'000, [&](uint64_t ms) {
     if (ms == 3000) s.request_abort(sim.now());
   });
@@ -78,7 +86,9 @@ TEST(SessionSim, AbortWithADeadLineEndsBoundedAsLinkLost) {
   SimHarness sim(7);
   const auto codes = make_codes(400, 7);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
+  const uint64_t t0 = sim.machine().elapsed_ms();  // after the preparation
   uint64_t aborted_at = 0;
   sim.run(s, 120'000, [&](uint64_t ms) {
     if (ms == 3000) {
@@ -92,7 +102,7 @@ TEST(SessionSim, AbortWithADeadLineEndsBoundedAsLinkLost) {
   EXPECT_EQ(s.outcome().code, ExitCode::kLinkLost) << s.outcome().message;
   EXPECT_FALSE(s.outcome().motors_off_confirmed);
   EXPECT_NE(s.outcome().message.find("NOT confirmed"), std::string::npos);
-  EXPECT_LE(sim.machine().elapsed_ms(), aborted_at + 2100 + 10);
+  EXPECT_LE(sim.machine().elapsed_ms() - t0, aborted_at + 2100 + 10);
   // The controller's own watchdog stops the motors.
   sim.idle(1500);
   EXPECT_NE(sim.machine().controller().state(), ControllerState::kRunning);
@@ -102,15 +112,17 @@ TEST(SessionSim, ASilentControllerMidJobIsLinkLostWithinBoundedTime) {
   SimHarness sim(8);
   const auto codes = make_codes(400, 8);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
+  const uint64_t t0 = sim.machine().elapsed_ms();  // after the preparation
   sim.run(s, 120'000, [&](uint64_t ms) {
     if (ms == 4000) sim.to_host.cut = true;
   });
   ASSERT_EQ(s.outcome().code, ExitCode::kLinkLost) << s.outcome().message;
   EXPECT_TRUE(s.outcome().job_started);
   // 2 s of silence, then at most 1 s trying to ABORT.
-  EXPECT_GE(sim.machine().elapsed_ms(), 4000u + 2000u);
-  EXPECT_LE(sim.machine().elapsed_ms(), 4000u + 3000u + 20u);
+  EXPECT_GE(sim.machine().elapsed_ms() - t0, 4000u + 2000u);
+  EXPECT_LE(sim.machine().elapsed_ms() - t0, 4000u + 3000u + 20u);
 }
 
 TEST(SessionSim, NobodyAnsweringIsAPortErrorAfterTheConnectTimeout) {
@@ -135,8 +147,18 @@ TEST(SessionSim, AMissedBootHelloIsRecoveredWithConnect) {
   sim.idle(50);
   sim.to_host.cut = false;
   const auto codes = make_codes(50, 10);
+  const Job job = job_of(codes, 0, 1.25);
+  // The machine session before the job (HOME, MOVE_TO) waits for the HELLO, then asks for it.
+  RecordingObserver prep_obs;
+  const testing::Prepared p = testing::prepare_job(sim, job, 1, &prep_obs);
+  ASSERT_EQ(p.outcome.code, ExitCode::kDone) << p.outcome.message;
+  ASSERT_FALSE(prep_obs.sent_types.empty());
+  EXPECT_EQ(prep_obs.sent_types.front(), static_cast<uint8_t>(MessageType::kConnect));
+  // So does the job's session when no HELLO comes (as on a port it opens first: CONNECT after 1 s).
+  SessionOptions options = p.options;
+  options.timing.connect_probe_after = SessionTiming{}.connect_probe_after;
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  StreamSession s(job, options, sim, obs);
   sim.run(s, 60'000);
   ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
   EXPECT_EQ(obs.sent_types.front(), static_cast<uint8_t>(MessageType::kConnect));
@@ -161,7 +183,8 @@ TEST(SessionSim, BareFileWithoutStepIsAcceptedWithAWarning) {
   SimHarness sim(12);
   const auto codes = make_codes(30, 12);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, std::nullopt}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, std::nullopt);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   sim.run(s, 30'000);
   ASSERT_EQ(s.outcome().code, ExitCode::kDone);
   EXPECT_TRUE(obs.saw_notice("geometry"));
@@ -171,7 +194,9 @@ TEST(SessionSim, EmergencyStopIsAFaultNamedInTheOutcome) {
   SimHarness sim(13);
   const auto codes = make_codes(400, 13);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
+  const uint64_t t0 = sim.machine().elapsed_ms();  // after the preparation
   sim.run(s, 120'000, [&](uint64_t ms) {
     if (ms == 3000) sim.machine().set_estop(true);
   });
@@ -179,14 +204,15 @@ TEST(SessionSim, EmergencyStopIsAFaultNamedInTheOutcome) {
   ASSERT_TRUE(s.outcome().fault.has_value());
   EXPECT_EQ(*s.outcome().fault, FaultCode::kEmergencyStop);
   EXPECT_NE(s.outcome().message.find(fault_code_name(FaultCode::kEmergencyStop)), std::string::npos);
-  EXPECT_LE(sim.machine().elapsed_ms(), 3200u);
+  EXPECT_LE(sim.machine().elapsed_ms() - t0, 3200u);
 }
 
 TEST(SessionSim, PauseHoldsTheControllerAndResumeFinishesTheJob) {
   SimHarness sim(14);
   const auto codes = make_codes(300, 14);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   size_t executed_at_hold = 0;
   sim.run(s, 200'000, [&](uint64_t ms) {
     if (ms == 2000) s.request_pause(sim.now());
@@ -209,7 +235,8 @@ TEST(SessionSim, AControllerHoldAfterItsWatchdogIsResumed) {
   SimHarness sim(15);
   const auto codes = make_codes(300, 15);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   sim.run(s, 200'000, [&](uint64_t ms) {
     if (ms == 3000) sim.to_controller.cut = true;  // the controller hears nothing for 0.9 s
     if (ms == 3900) sim.to_controller.cut = false;
@@ -226,9 +253,10 @@ TEST(SessionSim, APauseGetsEightTriesWhenTheRtoHasBackedOff) {
   SimHarness sim(32);
   const auto codes = make_codes(300, 32);
   RecordingObserver obs;
-  SessionOptions options = options_with_seq(1);
+  const Job job = job_of(codes, 0, 1.25);
+  SessionOptions options = prepared(sim, job, 1);
   options.timing.min_rto = options.timing.max_rto = milliseconds(1000);
-  StreamSession s(Job{codes, 0, 1.25}, options, sim, obs);
+  StreamSession s(job, options, sim, obs);
   sim.run(s, 200'000, [&](uint64_t ms) {
     if (ms == 3000) {
       sim.to_controller.cut = true;
@@ -251,7 +279,8 @@ TEST(SessionSim, AStartWhoseAnswerWasLostAndTheJobHeldIsResumed) {
   SimHarness sim(33);
   const auto codes = make_codes(200, 33);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   std::optional<uint64_t> started_at;
   sim.run(s, 200'000, [&](uint64_t ms) {
     if (!started_at && sim.machine().controller().state() == ControllerState::kRunning) {
@@ -272,17 +301,27 @@ TEST(SessionSim, AJobLeftByAnEarlierRunIsAbortedBeforeTheNewStart) {
   const auto codes = make_codes(300, 16);
   RecordingObserver obs;
   {
-    StreamSession crashed(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
+    const Job job = job_of(codes, 0, 1.25);
+    StreamSession crashed(job, prepared(sim, job, 1), sim, obs);
     sim.run(crashed, 2000);  // then the sender vanishes without a word
     ASSERT_FALSE(crashed.finished());
   }
   sim.idle(1000);  // the controller's watchdog holds the job
   ASSERT_EQ(sim.machine().controller().state(), ControllerState::kHold);
   const size_t before = sim.executed.size();
-  StreamSession resumed(Job{codes, static_cast<uint32_t>(before), 1.25}, options_with_seq(100), sim, obs);
+  // The new run (as sealsend does) aborts the held job before it travels to the start of code
+  // `before`: the held carriage stopped somewhere along code `before`'s move, not at its start.
+  const Job job = job_of(codes, static_cast<uint32_t>(before), 1.25);
+  RecordingObserver prep_obs;
+  const testing::Prepared p = testing::prepare_job(sim, job, 100, &prep_obs);
+  ASSERT_EQ(p.outcome.code, ExitCode::kDone) << p.outcome.message;
+  EXPECT_TRUE(std::find(prep_obs.sent_types.begin(), prep_obs.sent_types.end(),
+                        static_cast<uint8_t>(MessageType::kAbort)) != prep_obs.sent_types.end());
+  ASSERT_EQ(sim.machine().controller().state(), ControllerState::kIdle);
+  ASSERT_EQ(sim.executed.size(), before) << "a held code ran during the abort";
+  StreamSession resumed(job, p.options, sim, obs);
   sim.run(resumed, 200'000);
   ASSERT_EQ(resumed.outcome().code, ExitCode::kDone) << resumed.outcome().message;
-  EXPECT_TRUE(obs.saw_notice("stale_job"));
   expect_exactly_once(sim.executed, codes);
 }
 
@@ -290,16 +329,19 @@ TEST(SessionSim, AStartThatRepeatsTheLastCommandsSeqIsSentAgainWithANewOne) {
   SimHarness sim(17);
   const auto codes = make_codes(40, 17);
   RecordingObserver obs;
-  StreamSession first(Job{codes, 0, 1.25}, options_with_seq(50), sim, obs);
+  const Job job = job_of(codes, 0, 1.25);
+  const SessionOptions options = prepared(sim, job, 40);
+  StreamSession first(job, options, sim, obs);
   sim.run(first, 60'000);
   ASSERT_EQ(first.outcome().code, ExitCode::kDone);
-  // No boot HELLO this time, so: CONNECT 49, GET_STATUS 50, START 51 -- and the controller's
-  // last executed command was (START, 51).
+  // After the preparation the first job's session sent CONNECT n, GET_STATUS n + 1, START n + 2
+  // (n its first seq), and the controller's last executed command was (START, n + 2). The
+  // second job starts where the first ended, with the same seqs: its START repeats that seq.
   const auto more = make_codes(40, 18);
   RecordingObserver obs2;
-  SimHarness* s = &sim;
-  s->executed.clear();
-  StreamSession second(Job{more, 0, 1.25}, options_with_seq(49), sim, obs2);
+  sim.executed.clear();
+  StreamSession second(job_of(more, 0, 1.25, position_before(codes, 0, static_cast<uint32_t>(codes.size()), testing::kJobStart)),
+                       options, sim, obs2);
   sim.run(second, 60'000);
   ASSERT_EQ(second.outcome().code, ExitCode::kDone) << second.outcome().message;
   EXPECT_TRUE(obs2.saw_notice("reissue"));
@@ -310,7 +352,8 @@ TEST(SessionSim, ResumeFromStartsTheControllerAtThatIndex) {
   SimHarness sim(19);
   const auto codes = make_codes(200, 19);
   RecordingObserver obs;
-  StreamSession s(Job{codes, 120, 1.25}, options_with_seq(1), sim, obs);
+  const Job job = job_of(codes, 120, 1.25);
+  StreamSession s(job, prepared(sim, job, 1), sim, obs);
   sim.run(s, 60'000);
   ASSERT_EQ(s.outcome().code, ExitCode::kDone) << s.outcome().message;
   expect_exactly_once(sim.executed, codes, 120);
