@@ -2,7 +2,10 @@
 // core on the simulated plant, streamed over the protocol by the real sender library
 // (StreamSession, in simulated time), once with blended motion and once stop-and-go per code (the
 // paper's controller: each code drives the motors, stops, then the next). Prints cycle time,
-// contour error, and the ratio to the physical bound.
+// contour error, and the ratio to the physical bound. The machine is prepared for each run as
+// sealsend does (the sender library's MachineSession: HOME, MOVE_TO the job's start, which
+// centres the contour in the travel); only the job itself is timed. The contour spans
+// 437.5 x 450 mm, so the table's Y travel is 500 mm unless a config file sets it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -48,13 +51,21 @@ double contour_error(const std::vector<autoseal::sim::StepPoint>& path, double s
   return best;
 }
 
-Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::DirectionCode>& codes) {
+Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::DirectionCode>& codes,
+        autoseal::sender::LatticePoint start) {
   autoseal::sender::testing::SimulatedLine<autoseal::sim::SimMachine> line(
       1, config.plant, config.controller, uint32_t{115200}, uint64_t{1});
   autoseal::sender::testing::RecordingObserver observer;
-  autoseal::sender::StreamSession session(
-      autoseal::sender::Job{codes, 0, config.controller.step_um / 1000.0},
-      autoseal::sender::SessionOptions{}, line, observer);
+  autoseal::sender::Job job{codes, 0, config.controller.step_um / 1000.0};
+  job.start_x_steps = start.x;
+  job.start_y_steps = start.y;
+  const auto prepared = autoseal::sender::testing::prepare_job(line, job, 1);
+  if (prepared.outcome.code != autoseal::sender::ExitCode::kDone) {
+    Run failed;
+    failed.error = "preparing the job (HOME, MOVE_TO the start): " + prepared.outcome.message;
+    return failed;
+  }
+  autoseal::sender::StreamSession session(job, prepared.options, line, observer);
   const auto& machine = line.machine();
   const auto path = autoseal::sim::lattice_points(codes);
   const double step_mm = config.controller.step_um / 1000.0;
@@ -106,6 +117,17 @@ int main(int argc, char** argv) {
   autoseal::sim::SimConfig config;
   try {
     if (argc > 1) autoseal::sim::load_sim_config(argv[1], config);
+    // The table with its travel, stops and switches (homing needs them); Y 500 mm for the
+    // contour's 450 mm unless the file set a Y travel.
+    config.plant.limits = true;
+    if (!config.was_set("y.travel_mm") && !config.was_set("controller.travel_y_mm")) {
+      config.plant.y.travel_mm = 500.0;
+      config.controller.travel_y_mm = 500;
+    }
+    autoseal::sim::reconcile_travel(config);
+    // Powered up near machine zero, not on the min switch (unless the file says where).
+    if (!config.was_set("x.start_mm")) config.plant.x.start_mm = 30.0;
+    if (!config.was_set("y.start_mm")) config.plant.y.start_mm = 20.0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "controller_bench: %s\n", e.what());
     return 2;
@@ -125,11 +147,33 @@ int main(int argc, char** argv) {
               codes.size(), length_mm, v_nl);
   std::printf("physical bound (path length / no-load speed) %.2f s; per-axis bound %.2f s\n",
               bound_s, axis_bound_s);
-  const Run blended = run(config, codes);
+  // The contour centred in the travel: where code 0 starts, steps from machine zero.
+  const auto points = autoseal::sim::lattice_points(codes);
+  int min_x = 0, max_x = 0, min_y = 0, max_y = 0;
+  for (const auto& p : points) {
+    min_x = std::min(min_x, p.x);
+    max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y);
+    max_y = std::max(max_y, p.y);
+  }
+  const int travel_x_steps = static_cast<int>(config.controller.travel_x_mm / step_mm);
+  const int travel_y_steps = static_cast<int>(config.controller.travel_y_mm / step_mm);
+  if (max_x - min_x > travel_x_steps || max_y - min_y > travel_y_steps) {
+    std::fprintf(stderr, "controller_bench: the contour (%g x %g mm) does not fit the travel %u x %u mm\n",
+                 (max_x - min_x) * step_mm, (max_y - min_y) * step_mm,
+                 unsigned{config.controller.travel_x_mm}, unsigned{config.controller.travel_y_mm});
+    return 2;
+  }
+  const autoseal::sender::LatticePoint start{(travel_x_steps - (max_x - min_x)) / 2 - min_x,
+                                             (travel_y_steps - (max_y - min_y)) / 2 - min_y};
+  std::printf("contour %.1f x %.1f mm, started at (%.2f, %.2f) mm in the %u x %u mm travel, homed first\n",
+              (max_x - min_x) * step_mm, (max_y - min_y) * step_mm, start.x * step_mm, start.y * step_mm,
+              unsigned{config.controller.travel_x_mm}, unsigned{config.controller.travel_y_mm});
+  const Run blended = run(config, codes, start);
   print("blended (autoseal)", blended, bound_s, axis_bound_s);
   autoseal::sim::SimConfig stop_and_go = config;
   stop_and_go.controller.blend = false;
-  const Run baseline = run(stop_and_go, codes);
+  const Run baseline = run(stop_and_go, codes, start);
   print("stop-and-go (paper)", baseline, bound_s, axis_bound_s);
   if (blended.ok && baseline.ok) {
     std::printf("speed-up over stop-and-go: %.2fx\n", baseline.cycle_s / blended.cycle_s);
