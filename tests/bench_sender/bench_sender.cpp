@@ -29,11 +29,18 @@ void print_in_process() {
   testing::SimHarness sim(1, 115200);
   const auto codes = testing::make_codes(kCodes, 1);
   testing::RecordingObserver obs;
-  SessionOptions options;
-  StreamSession s(Job{codes, 0, 1.25}, options, sim, obs);
+  // Homed and at the job's start first, as sealsend does (the machine session, not measured).
+  const Job job = testing::job_of(codes, 0, 1.25);
+  const testing::Prepared prepared = testing::prepare_job(sim, job, 1);
+  if (prepared.outcome.code != ExitCode::kDone) {
+    std::printf("in-process: preparing the job failed: %s\n", prepared.outcome.message.c_str());
+    return;
+  }
+  const double prepared_s = sim.machine().time_s();
+  StreamSession s(job, prepared.options, sim, obs);
   sim.run(s, 3'600'000);
   const SessionStats& st = s.stats();
-  const double seconds = sim.machine().time_s();
+  const double seconds = sim.machine().time_s() - prepared_s;
   std::printf("in-process, firmware core on SimMachine, 115200 baud, real time (speed 1):\n");
   std::printf("  result %s in %.1f s simulated (%.1f codes/s)\n", exit_code_name(s.outcome().code),
               seconds, static_cast<double>(kCodes) / seconds);
