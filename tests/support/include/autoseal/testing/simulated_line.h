@@ -218,9 +218,9 @@ struct Prepared {
 // Prepares the machine for `job` the way sealsend does before a job, with the sender library's
 // MachineSession over the line: ABORT of a job an earlier run left (RUNNING, HOLD), HOME when the
 // machine is not homed (at power-up, after a reset), then MOVE_TO the start of the job's first
-// code. The line's faults are put aside meanwhile (the
-// preparation is on a clean line; the job that follows runs under the test's faults) and the
-// writes it made are forgotten (write_times is the job's). `first_seq` is the machine session's.
+// code. The line's faults are put aside meanwhile (the preparation is on a clean line; the job
+// that follows runs under the test's faults) and the writes it made are forgotten (write_times is
+// the job's). `first_seq` is the machine session's.
 template <typename Machine>
 Prepared prepare_job(SimulatedLine<Machine>& line, const Job& job, uint8_t first_seq,
                      SessionObserver* observer = nullptr, uint64_t limit_ms = 120'000) {
@@ -239,7 +239,7 @@ Prepared prepare_job(SimulatedLine<Machine>& line, const Job& job, uint8_t first
     if (stage == Stage::kConnecting && (state == ControllerState::kRunning ||
                                         state == ControllerState::kStopping ||
                                         state == ControllerState::kHold)) {
-      // A job an earlier run left: ABORT it first (then where the carriage is is known again).
+      // A job an earlier run left: ABORT it first (its carriage stopped somewhere along a code).
       session.enqueue(MachineOp::abort_job(), now);
       session.enqueue(MachineOp::status(), now);
       stage = Stage::kAborted;
