@@ -1,15 +1,18 @@
 // The flashed image in simavr: it boots with the motors off and says HELLO, runs codes on the
-// plant one lattice step each, stops the motors within one control period of the e-stop, and a
-// hung main loop is ended by the AVR watchdog with a new session.
+// plant one lattice step each (homed first, from where it powered up), stops the motors within
+// one control period of the e-stop, and a hung main loop is ended by the AVR watchdog with a new
+// session.
 #include "autoseal/sim/avr_machine.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
+#include "hil_link.h"
 
 namespace autoseal::sim {
 namespace {
@@ -66,22 +69,32 @@ TEST(Hil, BootsWithMotorsOffAndSaysHello) {
 }
 
 TEST(Hil, EachCodeMovesThePlantOneStep) {
-  AvrMachine m(SEALFW_ELF, plant(), 115200);
-  Link link(m);
+  // Travel, switches and hard stops on (homing needs them); the carriage powers up 50 mm inside
+  // both axes (on the 1.25 mm lattice), where the job starts once homed.
+  PlantParams p = plant();
+  p.limits = true;
+  p.x.start_mm = 50.0;
+  p.y.start_mm = 50.0;
+  AvrMachine m(SEALFW_ELF, p, 115200);
+  hil::RawLink link(m);
   std::vector<core::CodeDone> done;
   m.set_code_done([&](const core::CodeDone& d) { done.push_back(d); });
   link.pump(20);
+  // HOME, then MOVE_TO back to the power-up point; START there.
+  int32_t sx = 0, sy = 0;
+  ASSERT_TRUE(hil::prepare_job_here(link, &sx, &sy));
+  const std::optional<StatusMsg> at_start = link.status();
+  ASSERT_TRUE(at_start.has_value());
+  // The plant's encoder where the image's machine point is (constant once homed).
+  const int32_t offset_x = m.plant().encoder_count(Axis::kX) - at_start->machine_x_counts;
+  const int32_t offset_y = m.plant().encoder_count(Axis::kY) - at_start->machine_y_counts;
   const std::vector<int> codes = {4, 4, 3, 2, 1, 8, 7, 6, 5, 4};
-  link.send(StartMsg{0, static_cast<uint32_t>(codes.size()), 0, 0});
-  CodesMsg c{};
-  for (int v : codes) c.push(direction_code_from_value(static_cast<uint8_t>(v)));
-  link.send(c);
-  for (int i = 0; i < 40 && done.size() < codes.size(); ++i) {
-    link.send(HeartbeatMsg{});
-    link.pump(100);
-  }
+  std::vector<DirectionCode> path;
+  for (int v : codes) path.push_back(direction_code_from_value(static_cast<uint8_t>(v)));
+  ASSERT_TRUE(hil::start_codes(link, path, sx, sy));
+  link.pump_until([&] { return done.size() >= codes.size(); }, 4000);
   ASSERT_EQ(done.size(), codes.size());
-  int x = 0, y = 0;
+  int x = sx, y = sy;
   for (size_t i = 0; i < codes.size(); ++i) {
     const StepDelta d = delta_of(direction_code_from_value(static_cast<uint8_t>(codes[i])));
     x += d.dx;
@@ -91,11 +104,12 @@ TEST(Hil, EachCodeMovesThePlantOneStep) {
     EXPECT_EQ(done[i].target.y, y);
   }
   link.pump(300);
-  // Net move of this path: +2 steps in X, 0 in Y; 480 counts a step. The last code completes
-  // within the controller's 24-count tolerance; the motors then go off and the carriage may coast
-  // a little further, so a tenth of a step (48 counts, 0.125 mm) is the bound here.
-  EXPECT_NEAR(m.plant().encoder_count(Axis::kX), 2 * 480, 48);
-  EXPECT_NEAR(m.plant().encoder_count(Axis::kY), 0, 48);
+  // Net move of this path: +2 steps in X, 0 in Y from its start; 480 counts a step. The last
+  // code completes within the controller's 24-count tolerance; the motors then go off and the
+  // carriage may coast a little further, so a tenth of a step (48 counts, 0.125 mm) is the bound
+  // here.
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kX), (sx + 2) * 480 + offset_x, 48);
+  EXPECT_NEAR(m.plant().encoder_count(Axis::kY), sy * 480 + offset_y, 48);
   EXPECT_EQ(m.drive_x(), 0);
   EXPECT_EQ(m.drive_y(), 0);
   const FirmwareCost cost = m.cost();
