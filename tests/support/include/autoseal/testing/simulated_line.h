@@ -1,9 +1,10 @@
-// The serial line between the real sender (sender::StreamSession) and a simulated machine in the
-// same process, in simulated time: the firmware core on the host (sim::SimMachine) or the real
-// image in simavr (sim::AvrMachine). Each simulated millisecond the machine steps, what it sent
-// reaches the session and the session's timers run, with its TimePoints taken from the machine's
-// clock; optional byte faults on either direction. Deterministic, so every test is repeatable.
-// Not a sender: the session is host/sender's, unchanged.
+// The serial line between the real sender (sender::StreamSession, or sender::MachineSession for
+// the machine commands) and a simulated machine in the same process, in simulated time: the
+// firmware core on the host (sim::SimMachine) or the real image in simavr (sim::AvrMachine). Each
+// simulated millisecond the machine steps, what it sent reaches the session and the session's
+// timers run, with its TimePoints taken from the machine's clock; optional byte faults on either
+// direction. Deterministic, so every test is repeatable. Not a sender: the sessions are
+// host/sender's, unchanged.
 #pragma once
 
 #include <chrono>
@@ -60,9 +61,12 @@ class SimulatedLine : public LinkWriter {
 
   // One simulated millisecond: the machine steps, `each_ms()` runs (to inject events), the bytes
   // it sent reach the session (through the faults) and the session's timers run if due.
-  template <typename EachMs>
-  void step(StreamSession& session, EachMs&& each_ms) {
-    if (session.phase() == Phase::kNotStarted) session.begin(now());
+  // `Session` is StreamSession or MachineSession (the sender's machine commands: HOME, MOVE_TO,
+  // settings before a job).
+  template <typename Session, typename EachMs>
+  void step(Session& session, EachMs&& each_ms) {
+    using SessionPhase = decltype(session.phase());
+    if (session.phase() == SessionPhase::kNotStarted) session.begin(now());
     machine_.step();
     each_ms();
     std::vector<uint8_t> in = machine_.host_read();
@@ -72,13 +76,15 @@ class SimulatedLine : public LinkWriter {
     if (!out.empty()) session.on_bytes(out, now());
     if (!session.finished() && now() >= session.next_deadline()) session.service(now());
   }
-  void step(StreamSession& session) {
+  template <typename Session>
+  void step(Session& session) {
     step(session, [] {});
   }
 
   // Runs the session until it finishes or `limit_ms` of simulated time pass. `each_ms` runs
   // once per millisecond, with the milliseconds since this call, before the session sees time.
-  void run(StreamSession& session, uint64_t limit_ms,
+  template <typename Session>
+  void run(Session& session, uint64_t limit_ms,
            const std::function<void(uint64_t ms)>& each_ms = {}) {
     const uint64_t start = machine_.elapsed_ms();
     while (!session.finished() && machine_.elapsed_ms() - start < limit_ms) {
