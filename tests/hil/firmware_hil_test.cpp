@@ -22,11 +22,15 @@ constexpr uint64_t kControlPeriodCycles = 16000;  // 1 ms at 16 MHz
 TEST(HilFirmware, ClosedPathOf1016CodesEndsAtItsStart) {
   hil::AvrLine line = hil::make_line(SEALFW_ELF);
   AvrMachine& m = line.machine();
-  const int32_t start_x = m.plant().encoder_count(Axis::kX);
-  const int32_t start_y = m.plant().encoder_count(Axis::kY);
   const auto codes = closed_contour(1016);
+  // Homed, then at a start that keeps the 437.5 x 450 mm contour 10 mm inside the 500 x 500 mm
+  // travel.
+  const hil::JobStart js = hil::prepare_job(line, codes, hil::start_inside(codes));
+  ASSERT_TRUE(js.ok) << js.message;
+  const int32_t start_x = js.start_count_x();
+  const int32_t start_y = js.start_count_y();
   // The host core needs 64 s for this path; 300 s of simulated time is a generous bound.
-  const hil::JobRun run = hil::run_job(line, codes, 300'000, 500);
+  const hil::JobRun run = hil::run_job(line, codes, js, 300'000, 500);
   ASSERT_TRUE(run.done) << "job not completed in " << run.sim_ms << " ms simulated, "
                         << run.executed.size() << " codes executed: " << run.outcome.message;
   const auto points = lattice_points(codes);
@@ -34,11 +38,12 @@ TEST(HilFirmware, ClosedPathOf1016CodesEndsAtItsStart) {
   for (size_t i = 0; i < codes.size(); ++i) {
     ASSERT_EQ(run.executed[i].index, i);
     ASSERT_EQ(run.executed[i].code, codes[i]) << "index " << i;
-    ASSERT_EQ(run.executed[i].target.x, points[i + 1].x) << "index " << i;
-    ASSERT_EQ(run.executed[i].target.y, points[i + 1].y) << "index " << i;
+    ASSERT_EQ(run.executed[i].target.x, js.start.x + points[i + 1].x) << "index " << i;
+    ASSERT_EQ(run.executed[i].target.y, js.start.y + points[i + 1].y) << "index " << i;
   }
-  // Back at the start within the completion tolerance of the image's controller: 24 counts
-  // (1920 counts per 5 mm turn: 0.0625 mm) on each axis, after 500 ms at rest.
+  // Back at the start point (in the image's machine frame) within the completion tolerance of
+  // the image's controller: 24 counts (1920 counts per 5 mm turn: 0.0625 mm) on each axis, after
+  // 500 ms at rest.
   const int32_t tolerance = core::ControllerConfig{}.tolerance_counts;
   EXPECT_LE(std::abs(m.plant().encoder_count(Axis::kX) - start_x), tolerance);
   EXPECT_LE(std::abs(m.plant().encoder_count(Axis::kY) - start_y), tolerance);
@@ -61,9 +66,13 @@ uint64_t estop_latency(uint64_t offset, uint32_t codes_before) {
   hil::AvrLine line = hil::make_line(SEALFW_ELF);
   AvrMachine& m = line.machine();
   std::vector<DirectionCode> codes(200, DirectionCode::kNorthEast);
+  const hil::JobStart js = hil::prepare_job(line, codes, hil::start_inside(codes));
+  EXPECT_TRUE(js.ok) << js.message;
+  if (!js.ok) return 0;
   sender::testing::RecordingObserver observer;
-  sender::StreamSession session(sender::Job{codes, 0, core::ControllerConfig{}.step_um / 1000.0},
-                                sender::SessionOptions{}, line, observer);
+  sender::StreamSession session(
+      sender::Job{codes, 0, core::ControllerConfig{}.step_um / 1000.0, js.start.x, js.start.y},
+      hil::job_options(js), line, observer);
   while (line.executed.size() < codes_before && m.elapsed_ms() < 20'000 && !session.finished()) {
     line.step(session);
   }

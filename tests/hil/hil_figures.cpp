@@ -1,9 +1,10 @@
 // hil_figures: the firmware's figures for CI, measured on the real image in simavr while it runs
-// the paper's closed 1016-code path on the default plant: control-loop pass cycles (last, max),
-// main-loop pass and the rest of a pass after the control period (max), missed ticks,
-// encoder ISR cycles (max), CPU load with both axes at no-load speed, and RAM: static data and the
-// deepest stack (the free RAM is painted before boot; its first overwritten byte marks the
-// deepest the stack went). Not a test: it prints, and exits non-zero only if the job did not run.
+// the paper's closed 1016-code path on the default plant with its travel on (500 mm in Y), homed
+// and at the path's start first: control-loop pass cycles (last, max), main-loop pass and the
+// rest of a pass after the control period (max), missed ticks, encoder ISR cycles (max), CPU load
+// with both axes at no-load speed, and RAM: static data and the deepest stack (the free RAM is
+// painted before boot; its first overwritten byte marks the deepest the stack went). Not a test:
+// it prints, and exits non-zero only if the job did not run.
 //
 //   hil_figures [sealfw.elf]      (default: the image this build made)
 #include <chrono>
@@ -20,13 +21,19 @@ int main(int argc, char** argv) {
   using namespace autoseal::sim;
   const std::string elf = argc > 1 ? argv[1] : SEALFW_ELF;
   try {
-    const PlantParams plant;
+    const PlantParams plant = hil::job_plant();
     hil::AvrLine line = hil::make_line(elf);
     AvrMachine& m = line.machine();
     m.paint_stack();
     const auto codes = closed_contour(1016);
+    // Homed and at its start first (through the sender's machine session), as every job.
+    const hil::JobStart js = hil::prepare_job(line, codes, hil::start_inside(codes));
+    if (!js.ok) {
+      std::fprintf(stderr, "hil_figures: %s\n", js.message.c_str());
+      return 1;
+    }
     const auto wall_start = std::chrono::steady_clock::now();
-    const hil::JobRun run = hil::run_job(line, codes, 400'000);
+    const hil::JobRun run = hil::run_job(line, codes, js, 400'000);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const double sim_s = static_cast<double>(run.sim_ms) / 1000.0;
@@ -39,7 +46,7 @@ int main(int argc, char** argv) {
     const double edges_per_s = edges_per_s_axis * 2;
     const double isr_share = edges_per_s * cost.encoder_isr_cycles_max / kCpuHz;
     const double loop_share = 1000.0 * cost.loop_cycles_max / kCpuHz;
-    std::printf("== firmware figures (%s in simavr, 16 MHz; closed 1016-code path, default plant)\n",
+    std::printf("== firmware figures (%s in simavr, 16 MHz; closed 1016-code path, default plant, 500 mm Y travel)\n",
                 elf.c_str());
     std::printf("job:                %s, %zu codes in %.1f s simulated (%.1f s wall, %.1fx real time)\n",
                 run.done ? "completed" : "NOT COMPLETED", run.executed.size(), sim_s,
