@@ -1,9 +1,10 @@
-// The serial line between the real sender (sender::StreamSession) and a simulated machine in the
-// same process, in simulated time: the firmware core on the host (sim::SimMachine) or the real
-// image in simavr (sim::AvrMachine). Each simulated millisecond the machine steps, what it sent
-// reaches the session and the session's timers run, with its TimePoints taken from the machine's
-// clock; optional byte faults on either direction. Deterministic, so every test is repeatable.
-// Not a sender: the session is host/sender's, unchanged.
+// The serial line between the real sender (sender::StreamSession, or sender::MachineSession for
+// the machine commands) and a simulated machine in the same process, in simulated time: the
+// firmware core on the host (sim::SimMachine) or the real image in simavr (sim::AvrMachine). Each
+// simulated millisecond the machine steps, what it sent reaches the session and the session's
+// timers run, with its TimePoints taken from the machine's clock; optional byte faults on either
+// direction. Deterministic, so every test is repeatable. Not a sender: the sessions are
+// host/sender's, unchanged.
 #pragma once
 
 #include <chrono>
