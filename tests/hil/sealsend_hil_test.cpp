@@ -42,7 +42,9 @@ constexpr size_t kFaultJobCodes = 1500;
 class FirmwareSealsim : public sender::testing::Sealsim {
  public:
   FirmwareSealsim(const TempDir& dir, std::vector<std::string> args)
-      : Sealsim(dir, std::move(args), {"--firmware", kImage, "--speed", kSpeed}) {}
+      // Powered up near machine zero: homing and the travel to the job's start take ~15 s of
+      // simulated time instead of ~45 s from mid-table, at the image's --speed 2.
+      : Sealsim(dir, std::move(args), {"--firmware", kImage, "--speed", kSpeed, "--power-up", "20,20"}) {}
 };
 
 // sealsim --firmware's own errors: one line naming the problem, exit 2, in bounded time.

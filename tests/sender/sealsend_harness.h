@@ -204,6 +204,10 @@ class Sealsim {
     std::vector<std::string> argv = {kSealsim};
     argv.insert(argv.end(), prefix.begin(), prefix.end());
     argv.insert(argv.end(), args.begin(), args.end());
+    // Each test's settings are its own: no EEPROM file shared between tests unless one is named.
+    if (std::find(argv.begin(), argv.end(), "--eeprom") == argv.end()) {
+      argv.insert(argv.end(), {"--eeprom", "none"});
+    }
     // An earlier sealsim's output would pass for this one's until the child truncates it.
     std::remove(out_.c_str());
     child_.emplace(argv, out_, dir.file("sealsim.err"));
