@@ -168,7 +168,7 @@ void AvrMachine::after_reset() {
     redrive(irqs_->limit[i], irqs_->limit_pin[i], level);
   }
   for (int i = 0; i < 3; ++i) {
-    redrive(irqs_->button[i], irqs_->button_pin[i], ((buttons_ >> i) & 1u) ? 0u : 1u);
+    redrive(irqs_->button[i], irqs_->button_pin[i], ((static_cast<unsigned>(buttons_) >> i) & 1u) ? 0u : 1u);
   }
   for (int axis = 0; axis < 2; ++axis) {
     const uint8_t state = pins::kQuadratureSequence[emitted_count_[axis] & 3];

@@ -54,7 +54,7 @@ void AvrMachine::set_buttons(uint8_t pressed) {
   buttons_ = static_cast<uint8_t>(pressed & 0x07);
   for (int i = 0; i < 3; ++i) {
     // Normally open to GND: a pressed button pulls its pin low.
-    drive_input(avr_, *irqs_, irqs_->button[i], irqs_->button_pin[i], ((buttons_ >> i) & 1u) ? 0 : 1);
+    drive_input(avr_, *irqs_, irqs_->button[i], irqs_->button_pin[i], ((static_cast<unsigned>(buttons_) >> i) & 1u) ? 0u : 1u);
   }
 }
 
