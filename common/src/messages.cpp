@@ -1,5 +1,6 @@
 #include "autoseal/messages.h"
 
+#include <stddef.h>
 #include <string.h>
 
 namespace autoseal {
@@ -20,6 +21,79 @@ void write_enum(ByteWriter& w, Enum value) {
 }
 
 bool below(uint8_t value, uint8_t count) { return value < count; }
+
+// True when a message's fields lie in memory exactly as on the wire: in wire order, no padding,
+// little-endian. Then its body is one copy of the struct (the AVR: 1-byte alignment,
+// little-endian), not a bounds-checked call per field (the host, whose alignment pads them:
+// it writes field by field). Either way the bytes are the same.
+constexpr bool packed_in_wire_order(const size_t* offsets, const size_t* sizes, size_t n,
+                                    size_t struct_size, size_t body_size) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  size_t at = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (offsets[i] != at) return false;
+    at += sizes[i];
+  }
+  return at == struct_size && at == body_size;
+#else
+  return false;  // big-endian: field by field
+#endif
+}
+
+#define AUTOSEAL_FIELD_OFFSET(M, f) offsetof(M, f),
+#define AUTOSEAL_FIELD_SIZE(M, f) sizeof(static_cast<const M*>(nullptr)->f),
+// kPacked: the struct's bytes are its body (the field list is the wire order written below).
+#define AUTOSEAL_PACKED_LAYOUT(M, FIELDS, body_size)                                         \
+  constexpr bool M##_packed() {                                                             \
+    const size_t offsets[] = {FIELDS(AUTOSEAL_FIELD_OFFSET)};                               \
+    const size_t sizes[] = {FIELDS(AUTOSEAL_FIELD_SIZE)};                                   \
+    return packed_in_wire_order(offsets, sizes, sizeof offsets / sizeof offsets[0],         \
+                                sizeof(M), body_size);                                      \
+  }                                                                                         \
+  constexpr bool k##M##Packed = M##_packed();
+
+#define AUTOSEAL_HELLO_FIELDS(X)                                                               \
+  X(HelloMsg, protocol_version) X(HelloMsg, firmware_major) X(HelloMsg, firmware_minor)        \
+  X(HelloMsg, firmware_patch) X(HelloMsg, session_id) X(HelloMsg, queue_capacity)              \
+  X(HelloMsg, counts_per_step) X(HelloMsg, step_um) X(HelloMsg, max_codes_per_frame)           \
+  X(HelloMsg, reset_cause) X(HelloMsg, previous_session_id) X(HelloMsg, previous_done_index)   \
+  X(HelloMsg, travel_x_mm) X(HelloMsg, travel_y_mm) X(HelloMsg, homing_seek_mm_s)              \
+  X(HelloMsg, homing_feed_mm_s) X(HelloMsg, homing_pulloff_um) X(HelloMsg, settings_count)     \
+  X(HelloMsg, settings_origin)
+AUTOSEAL_PACKED_LAYOUT(HelloMsg, AUTOSEAL_HELLO_FIELDS, kHelloBodySize)
+
+#define AUTOSEAL_SETTING_FIELDS(X) \
+  X(SettingMsg, request_seq) X(SettingMsg, id) X(SettingMsg, settings_count) X(SettingMsg, value)
+AUTOSEAL_PACKED_LAYOUT(SettingMsg, AUTOSEAL_SETTING_FIELDS, kSettingBodySize)
+
+#define AUTOSEAL_ACK_FIELDS(X)                                                     \
+  X(AckMsg, session_id) X(AckMsg, acked_seq) X(AckMsg, state) X(AckMsg, next_index) \
+  X(AckMsg, done_index) X(AckMsg, credit)
+AUTOSEAL_PACKED_LAYOUT(AckMsg, AUTOSEAL_ACK_FIELDS, kAckBodySize)
+
+#define AUTOSEAL_NAK_FIELDS(X) \
+  X(NakMsg, session_id) X(NakMsg, rejected_seq) X(NakMsg, reason) X(NakMsg, next_index)
+AUTOSEAL_PACKED_LAYOUT(NakMsg, AUTOSEAL_NAK_FIELDS, kNakBodySize)
+
+#define AUTOSEAL_STATUS_FIELDS(X)                                                               \
+  X(StatusMsg, session_id) X(StatusMsg, state) X(StatusMsg, fault) X(StatusMsg, internal_fault) \
+  X(StatusMsg, hold_reason) X(StatusMsg, done_index) X(StatusMsg, next_index)                   \
+  X(StatusMsg, end_index) X(StatusMsg, position_x_steps) X(StatusMsg, position_y_steps)         \
+  X(StatusMsg, encoder_x) X(StatusMsg, encoder_y) X(StatusMsg, queue_used)                      \
+  X(StatusMsg, underruns) X(StatusMsg, link.frames_ok) X(StatusMsg, link.crc_errors)            \
+  X(StatusMsg, link.framing_errors) X(StatusMsg, link.duplicates) X(StatusMsg, link.naks_sent)  \
+  X(StatusMsg, link.uart_overruns) X(StatusMsg, link.uart_frame_errors)                         \
+  X(StatusMsg, machine_x_counts) X(StatusMsg, machine_y_counts) X(StatusMsg, fault_detail)      \
+  X(StatusMsg, inputs) X(StatusMsg, flags) X(StatusMsg, settings_origin) X(StatusMsg, job_end)
+AUTOSEAL_PACKED_LAYOUT(StatusMsg, AUTOSEAL_STATUS_FIELDS, kStatusBodySize)
+
+#ifdef __AVR__
+// The image relies on these (one copy per reply body); the host build writes field by field.
+// (Reading the host's messages the same way made the image larger: not done.)
+static_assert(kHelloMsgPacked && kSettingMsgPacked && kAckMsgPacked && kNakMsgPacked &&
+                  kStatusMsgPacked,
+              "a controller message's fields are not in wire order");
+#endif
 
 }  // namespace
 
@@ -396,6 +470,10 @@ bool read_body(ByteReader& r, SetSettingMsg* m) {
 }
 
 void write_body(const SettingMsg& m, ByteWriter& w) {
+  if (kSettingMsgPacked) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u8(m.request_seq);
   w.u8(m.id);
   w.u8(m.settings_count);
@@ -440,6 +518,10 @@ bool read_body(ByteReader& r, CodesMsg* m) {
 }
 
 void write_body(const HelloMsg& m, ByteWriter& w) {
+  if (kHelloMsgPacked) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u8(m.protocol_version);
   w.u8(m.firmware_major);
   w.u8(m.firmware_minor);
@@ -485,6 +567,10 @@ bool read_body(ByteReader& r, HelloMsg* m) {
 }
 
 void write_body(const AckMsg& m, ByteWriter& w) {
+  if (kAckMsgPacked) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   w.u8(m.acked_seq);
   write_enum(w, m.state);
@@ -504,6 +590,10 @@ bool read_body(ByteReader& r, AckMsg* m) {
 }
 
 void write_body(const NakMsg& m, ByteWriter& w) {
+  if (kNakMsgPacked) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   w.u8(m.rejected_seq);
   write_enum(w, m.reason);
@@ -519,6 +609,10 @@ bool read_body(ByteReader& r, NakMsg* m) {
 }
 
 void write_body(const StatusMsg& m, ByteWriter& w) {
+  if (kStatusMsgPacked) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   write_enum(w, m.state);
   write_enum(w, m.fault);

@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 namespace autoseal {
 
@@ -32,6 +33,12 @@ class ByteWriter {
     buffer_[size_++] = static_cast<uint8_t>(v >> 24);
   }
   void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
+  // `n` bytes as they are (a body whose in-memory layout is its wire layout: messages.cpp).
+  void bytes(const void* data, size_t n) {
+    if (!reserve(n)) return;
+    memcpy(buffer_ + size_, data, n);
+    size_ += n;
+  }
 
   bool ok() const { return ok_; }
   size_t size() const { return size_; }
