@@ -52,6 +52,19 @@ constexpr bool packed_in_wire_order(const size_t* offsets, const size_t* sizes, 
   }                                                                                         \
   constexpr bool k##M##Packed = M##_packed();
 
+#define AUTOSEAL_START_FIELDS(X)                                            \
+  X(StartMsg, first_index) X(StartMsg, end_index) X(StartMsg, start_x_steps) \
+  X(StartMsg, start_y_steps)
+AUTOSEAL_PACKED_LAYOUT(StartMsg, AUTOSEAL_START_FIELDS, kStartBodySize)
+
+#define AUTOSEAL_MOVE_TO_FIELDS(X) \
+  X(MoveToMsg, x_counts) X(MoveToMsg, y_counts) X(MoveToMsg, speed_um_s)
+AUTOSEAL_PACKED_LAYOUT(MoveToMsg, AUTOSEAL_MOVE_TO_FIELDS, kMoveToBodySize)
+
+#define AUTOSEAL_JOG_FIELDS(X) \
+  X(JogMsg, dx_counts) X(JogMsg, dy_counts) X(JogMsg, speed_um_s) X(JogMsg, continuous)
+AUTOSEAL_PACKED_LAYOUT(JogMsg, AUTOSEAL_JOG_FIELDS, kJogBodySize)
+
 #define AUTOSEAL_HELLO_FIELDS(X)                                                               \
   X(HelloMsg, protocol_version) X(HelloMsg, firmware_major) X(HelloMsg, firmware_minor)        \
   X(HelloMsg, firmware_patch) X(HelloMsg, session_id) X(HelloMsg, queue_capacity)              \
@@ -87,12 +100,25 @@ AUTOSEAL_PACKED_LAYOUT(NakMsg, AUTOSEAL_NAK_FIELDS, kNakBodySize)
   X(StatusMsg, inputs) X(StatusMsg, flags) X(StatusMsg, settings_origin) X(StatusMsg, job_end)
 AUTOSEAL_PACKED_LAYOUT(StatusMsg, AUTOSEAL_STATUS_FIELDS, kStatusBodySize)
 
+// A packed body (above) in one copy: a length error as the field-by-field read would find it
+// (done() false), else the fields' check.
+template <typename Message>
+bool read_packed(ByteReader& r, Message* m) {
+  if (r.remaining() != sizeof *m) {
+    r.skip(r.remaining() + 1);  // makes done() false: a length error
+    return false;
+  }
+  memcpy(m, r.here(), sizeof *m);
+  r.skip(sizeof *m);
+  return is_valid(*m);
+}
+
 #ifdef __AVR__
-// The image relies on these (one copy per reply body); the host build writes field by field.
-// (Reading the host's messages the same way made the image larger: not done.)
+// The image relies on these: one copy per reply body, and per body of START, MOVE_TO and JOG
+// (the host's messages with more than one field that it decodes with read_body).
 static_assert(kHelloMsgPacked && kSettingMsgPacked && kAckMsgPacked && kNakMsgPacked &&
-                  kStatusMsgPacked,
-              "a controller message's fields are not in wire order");
+                  kStatusMsgPacked && kStartMsgPacked && kMoveToMsgPacked && kJogMsgPacked,
+              "a message's fields are not in wire order");
 #endif
 
 }  // namespace
@@ -409,6 +435,7 @@ void write_body(const StartMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, StartMsg* m) {
+  if (kStartMsgPacked) return read_packed(r, m);
   m->first_index = r.u32();
   m->end_index = r.u32();
   m->start_x_steps = r.i32();
@@ -430,6 +457,7 @@ void write_body(const MoveToMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, MoveToMsg* m) {
+  if (kMoveToMsgPacked) return read_packed(r, m);
   m->x_counts = r.i32();
   m->y_counts = r.i32();
   m->speed_um_s = r.u32();
@@ -444,6 +472,7 @@ void write_body(const JogMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, JogMsg* m) {
+  if (kJogMsgPacked) return read_packed(r, m);
   m->dx_counts = r.i32();
   m->dy_counts = r.i32();
   m->speed_um_s = r.u32();
