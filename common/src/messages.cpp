@@ -1,4 +1,5 @@
 #include "autoseal/messages.h"
+#include "autoseal/message_layout.h"
 
 #include <stddef.h>
 #include <string.h>
@@ -22,84 +23,6 @@ void write_enum(ByteWriter& w, Enum value) {
 
 bool below(uint8_t value, uint8_t count) { return value < count; }
 
-// True when a message's fields lie in memory exactly as on the wire: in wire order, no padding,
-// little-endian. Then its body is one copy of the struct (the AVR: 1-byte alignment,
-// little-endian), not a bounds-checked call per field (the host, whose alignment pads them:
-// it writes field by field). Either way the bytes are the same.
-constexpr bool packed_in_wire_order(const size_t* offsets, const size_t* sizes, size_t n,
-                                    size_t struct_size, size_t body_size) {
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-  size_t at = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (offsets[i] != at) return false;
-    at += sizes[i];
-  }
-  return at == struct_size && at == body_size;
-#else
-  return false;  // big-endian: field by field
-#endif
-}
-
-#define AUTOSEAL_FIELD_OFFSET(M, f) offsetof(M, f),
-#define AUTOSEAL_FIELD_SIZE(M, f) sizeof(static_cast<const M*>(nullptr)->f),
-// kPacked: the struct's bytes are its body (the field list is the wire order written below).
-#define AUTOSEAL_PACKED_LAYOUT(M, FIELDS, body_size)                                         \
-  constexpr bool M##_packed() {                                                             \
-    const size_t offsets[] = {FIELDS(AUTOSEAL_FIELD_OFFSET)};                               \
-    const size_t sizes[] = {FIELDS(AUTOSEAL_FIELD_SIZE)};                                   \
-    return packed_in_wire_order(offsets, sizes, sizeof offsets / sizeof offsets[0],         \
-                                sizeof(M), body_size);                                      \
-  }                                                                                         \
-  constexpr bool k##M##Packed = M##_packed();
-
-#define AUTOSEAL_START_FIELDS(X)                                            \
-  X(StartMsg, first_index) X(StartMsg, end_index) X(StartMsg, start_x_steps) \
-  X(StartMsg, start_y_steps)
-AUTOSEAL_PACKED_LAYOUT(StartMsg, AUTOSEAL_START_FIELDS, kStartBodySize)
-
-#define AUTOSEAL_MOVE_TO_FIELDS(X) \
-  X(MoveToMsg, x_counts) X(MoveToMsg, y_counts) X(MoveToMsg, speed_um_s)
-AUTOSEAL_PACKED_LAYOUT(MoveToMsg, AUTOSEAL_MOVE_TO_FIELDS, kMoveToBodySize)
-
-#define AUTOSEAL_JOG_FIELDS(X) \
-  X(JogMsg, dx_counts) X(JogMsg, dy_counts) X(JogMsg, speed_um_s) X(JogMsg, continuous)
-AUTOSEAL_PACKED_LAYOUT(JogMsg, AUTOSEAL_JOG_FIELDS, kJogBodySize)
-
-#define AUTOSEAL_HELLO_FIELDS(X)                                                               \
-  X(HelloMsg, protocol_version) X(HelloMsg, firmware_major) X(HelloMsg, firmware_minor)        \
-  X(HelloMsg, firmware_patch) X(HelloMsg, session_id) X(HelloMsg, queue_capacity)              \
-  X(HelloMsg, counts_per_step) X(HelloMsg, step_um) X(HelloMsg, max_codes_per_frame)           \
-  X(HelloMsg, reset_cause) X(HelloMsg, previous_session_id) X(HelloMsg, previous_done_index)   \
-  X(HelloMsg, travel_x_mm) X(HelloMsg, travel_y_mm) X(HelloMsg, homing_seek_mm_s)              \
-  X(HelloMsg, homing_feed_mm_s) X(HelloMsg, homing_pulloff_um) X(HelloMsg, settings_count)     \
-  X(HelloMsg, settings_origin)
-AUTOSEAL_PACKED_LAYOUT(HelloMsg, AUTOSEAL_HELLO_FIELDS, kHelloBodySize)
-
-#define AUTOSEAL_SETTING_FIELDS(X) \
-  X(SettingMsg, request_seq) X(SettingMsg, id) X(SettingMsg, settings_count) X(SettingMsg, value)
-AUTOSEAL_PACKED_LAYOUT(SettingMsg, AUTOSEAL_SETTING_FIELDS, kSettingBodySize)
-
-#define AUTOSEAL_ACK_FIELDS(X)                                                     \
-  X(AckMsg, session_id) X(AckMsg, acked_seq) X(AckMsg, state) X(AckMsg, next_index) \
-  X(AckMsg, done_index) X(AckMsg, credit)
-AUTOSEAL_PACKED_LAYOUT(AckMsg, AUTOSEAL_ACK_FIELDS, kAckBodySize)
-
-#define AUTOSEAL_NAK_FIELDS(X) \
-  X(NakMsg, session_id) X(NakMsg, rejected_seq) X(NakMsg, reason) X(NakMsg, next_index)
-AUTOSEAL_PACKED_LAYOUT(NakMsg, AUTOSEAL_NAK_FIELDS, kNakBodySize)
-
-#define AUTOSEAL_STATUS_FIELDS(X)                                                               \
-  X(StatusMsg, session_id) X(StatusMsg, state) X(StatusMsg, fault) X(StatusMsg, internal_fault) \
-  X(StatusMsg, hold_reason) X(StatusMsg, done_index) X(StatusMsg, next_index)                   \
-  X(StatusMsg, end_index) X(StatusMsg, position_x_steps) X(StatusMsg, position_y_steps)         \
-  X(StatusMsg, encoder_x) X(StatusMsg, encoder_y) X(StatusMsg, queue_used)                      \
-  X(StatusMsg, underruns) X(StatusMsg, link.frames_ok) X(StatusMsg, link.crc_errors)            \
-  X(StatusMsg, link.framing_errors) X(StatusMsg, link.duplicates) X(StatusMsg, link.naks_sent)  \
-  X(StatusMsg, link.uart_overruns) X(StatusMsg, link.uart_frame_errors)                         \
-  X(StatusMsg, machine_x_counts) X(StatusMsg, machine_y_counts) X(StatusMsg, fault_detail)      \
-  X(StatusMsg, inputs) X(StatusMsg, flags) X(StatusMsg, settings_origin) X(StatusMsg, job_end)
-AUTOSEAL_PACKED_LAYOUT(StatusMsg, AUTOSEAL_STATUS_FIELDS, kStatusBodySize)
-
 // A packed body (above) in one copy: a length error as the field-by-field read would find it
 // (done() false), else the fields' check.
 template <typename Message>
@@ -116,8 +39,10 @@ bool read_packed(ByteReader& r, Message* m) {
 #ifdef __AVR__
 // The image relies on these: one copy per reply body, and per body of START, MOVE_TO and JOG
 // (the host's messages with more than one field that it decodes with read_body).
-static_assert(kHelloMsgPacked && kSettingMsgPacked && kAckMsgPacked && kNakMsgPacked &&
-                  kStatusMsgPacked && kStartMsgPacked && kMoveToMsgPacked && kJogMsgPacked,
+static_assert(PackedBody<HelloMsg>::value && PackedBody<SettingMsg>::value &&
+                  PackedBody<AckMsg>::value && PackedBody<NakMsg>::value &&
+                  PackedBody<StatusMsg>::value && PackedBody<StartMsg>::value &&
+                  PackedBody<MoveToMsg>::value && PackedBody<JogMsg>::value,
               "a message's fields are not in wire order");
 #endif
 
@@ -435,7 +360,7 @@ void write_body(const StartMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, StartMsg* m) {
-  if (kStartMsgPacked) return read_packed(r, m);
+  if (PackedBody<StartMsg>::value) return read_packed(r, m);
   m->first_index = r.u32();
   m->end_index = r.u32();
   m->start_x_steps = r.i32();
@@ -457,7 +382,7 @@ void write_body(const MoveToMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, MoveToMsg* m) {
-  if (kMoveToMsgPacked) return read_packed(r, m);
+  if (PackedBody<MoveToMsg>::value) return read_packed(r, m);
   m->x_counts = r.i32();
   m->y_counts = r.i32();
   m->speed_um_s = r.u32();
@@ -472,7 +397,7 @@ void write_body(const JogMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, JogMsg* m) {
-  if (kJogMsgPacked) return read_packed(r, m);
+  if (PackedBody<JogMsg>::value) return read_packed(r, m);
   m->dx_counts = r.i32();
   m->dy_counts = r.i32();
   m->speed_um_s = r.u32();
@@ -499,7 +424,7 @@ bool read_body(ByteReader& r, SetSettingMsg* m) {
 }
 
 void write_body(const SettingMsg& m, ByteWriter& w) {
-  if (kSettingMsgPacked) {
+  if (PackedBody<SettingMsg>::value) {
     w.bytes(&m, sizeof m);
     return;
   }
@@ -547,7 +472,7 @@ bool read_body(ByteReader& r, CodesMsg* m) {
 }
 
 void write_body(const HelloMsg& m, ByteWriter& w) {
-  if (kHelloMsgPacked) {
+  if (PackedBody<HelloMsg>::value) {
     w.bytes(&m, sizeof m);
     return;
   }
@@ -596,7 +521,7 @@ bool read_body(ByteReader& r, HelloMsg* m) {
 }
 
 void write_body(const AckMsg& m, ByteWriter& w) {
-  if (kAckMsgPacked) {
+  if (PackedBody<AckMsg>::value) {
     w.bytes(&m, sizeof m);
     return;
   }
@@ -619,7 +544,7 @@ bool read_body(ByteReader& r, AckMsg* m) {
 }
 
 void write_body(const NakMsg& m, ByteWriter& w) {
-  if (kNakMsgPacked) {
+  if (PackedBody<NakMsg>::value) {
     w.bytes(&m, sizeof m);
     return;
   }
@@ -638,7 +563,7 @@ bool read_body(ByteReader& r, NakMsg* m) {
 }
 
 void write_body(const StatusMsg& m, ByteWriter& w) {
-  if (kStatusMsgPacked) {
+  if (PackedBody<StatusMsg>::value) {
     w.bytes(&m, sizeof m);
     return;
   }

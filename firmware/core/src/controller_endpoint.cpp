@@ -5,6 +5,7 @@
 // parts. One class with the other parts (controller.h), split by concern into files.
 #include "autoseal/core/controller.h"
 #include "autoseal/core/fixed_point.h"
+#include "autoseal/message_layout.h"
 
 namespace autoseal {
 namespace core {
@@ -248,6 +249,12 @@ void Controller::handle_codes(uint8_t seq) {
 template <typename Message>
 void Controller::send(const Message& message) {
   // Only the body is per message type; framing and queueing are shared (flash on the AVR).
+  if (PackedBody<Message>::value) {  // the struct's bytes are the body (message_layout.h)
+    const bool valid = is_valid(message);
+    send_frame(static_cast<uint8_t>(Message::kType), reinterpret_cast<const uint8_t*>(&message),
+               valid ? sizeof message : 0, valid);
+    return;
+  }
   uint8_t body[kMaxBodySize];
   ByteWriter writer(body, sizeof body);
   write_body(message, writer);
