@@ -48,8 +48,7 @@ void Controller::service() {
   if (status_built_) {
     if (tx_.free_space() < kMaxReplyWireSize) return;  // its snapshot goes before anything else
     status_built_ = false;
-    send_frame(static_cast<uint8_t>(MessageType::kStatus), status_body_, status_body_size_,
-               status_body_valid_);
+    send(status_snapshot_);
     return;
   }
   if (ack_pending_) {
@@ -301,14 +300,10 @@ void Controller::send_nak(uint8_t seq, NakReason reason) {
   send(nak);
 }
 
-// A STATUS in two passes: the snapshot and its body in this one, framing and sending in the next
+// A STATUS in two passes: the snapshot in this one, its body, framing and sending in the next
 // (together they would make the longest main-loop pass on the AVR).
 void Controller::build_status() {
-  const StatusMsg snapshot = status();
-  ByteWriter writer(status_body_, sizeof status_body_);
-  write_body(snapshot, writer);
-  status_body_valid_ = writer.ok() && is_valid(snapshot);
-  status_body_size_ = static_cast<uint8_t>(writer.size());
+  status_snapshot_ = status();
   status_built_ = true;
 }
 

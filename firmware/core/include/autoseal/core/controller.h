@@ -409,10 +409,8 @@ class Controller {
   bool frame_pending_ = false;  // the decoder holds a finished frame, handled next pass
   FrameStatus frame_status_ = FrameStatus::kPending;
   bool status_pending_ = false;
-  bool status_built_ = false;  // status_body_ holds a STATUS snapshot, sent next pass
-  bool status_body_valid_ = false;
-  uint8_t status_body_size_ = 0;
-  uint8_t status_body_[kStatusBodySize] = {};
+  bool status_built_ = false;  // status_snapshot_ holds a STATUS, sent next pass
+  StatusMsg status_snapshot_ = {};
   LinkCounters link_ = {};
 
   // Settings.
