@@ -261,6 +261,9 @@ void Controller::send(const Message& message) {
   send_frame(static_cast<uint8_t>(Message::kType), body, valid ? writer.size() : 0, valid);
 }
 
+// SETTING's reply is sent from controller_settings.cpp.
+template void Controller::send<SettingMsg>(const SettingMsg& message);
+
 void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
   uint8_t wire[1 + kMaxWireFrameSize];

@@ -165,13 +165,12 @@ void Controller::handle_settings(uint8_t type, uint8_t seq) {
   if (decoder_.body_size() == expected) {
     reason = NakReason::kBadField;
     if (message == MessageType::kGetSetting) {
-      // SETTING's body (messages.h, SettingMsg): request_seq, id, settings_count, value LE.
-      int32_t value = 0;
-      if (get_setting(config_, body[0], &value)) {
-        uint8_t reply[kSettingBodySize] = {seq, body[0], kSettingsCount};
-        uint32_t bits = static_cast<uint32_t>(value);
-        for (uint8_t i = 3; i < kSettingBodySize; ++i, bits >>= 8) reply[i] = static_cast<uint8_t>(bits);
-        send_frame(static_cast<uint8_t>(MessageType::kSetting), reply, sizeof reply, true);
+      SettingMsg reply;
+      if (get_setting(config_, body[0], &reply.value)) {
+        reply.request_seq = seq;
+        reply.id = body[0];
+        reply.settings_count = kSettingsCount;
+        send(reply);
         return;
       }
     } else if (state_ != ControllerState::kIdle && state_ != ControllerState::kFault) {
