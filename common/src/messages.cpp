@@ -1,5 +1,7 @@
 #include "autoseal/messages.h"
+#include "autoseal/message_layout.h"
 
+#include <stddef.h>
 #include <string.h>
 
 namespace autoseal {
@@ -20,6 +22,29 @@ void write_enum(ByteWriter& w, Enum value) {
 }
 
 bool below(uint8_t value, uint8_t count) { return value < count; }
+
+// A packed body (above) in one copy: a length error as the field-by-field read would find it
+// (done() false), else the fields' check.
+template <typename Message>
+bool read_packed(ByteReader& r, Message* m) {
+  if (r.remaining() != sizeof *m) {
+    r.skip(r.remaining() + 1);  // makes done() false: a length error
+    return false;
+  }
+  memcpy(m, r.here(), sizeof *m);
+  r.skip(sizeof *m);
+  return is_valid(*m);
+}
+
+#ifdef __AVR__
+// The image relies on these: one copy per reply body, and per body of START, MOVE_TO and JOG
+// (the host's messages with more than one field that it decodes with read_body).
+static_assert(PackedBody<HelloMsg>::value && PackedBody<SettingMsg>::value &&
+                  PackedBody<AckMsg>::value && PackedBody<NakMsg>::value &&
+                  PackedBody<StatusMsg>::value && PackedBody<StartMsg>::value &&
+                  PackedBody<MoveToMsg>::value && PackedBody<JogMsg>::value,
+              "a message's fields are not in wire order");
+#endif
 
 }  // namespace
 
@@ -335,6 +360,7 @@ void write_body(const StartMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, StartMsg* m) {
+  if (PackedBody<StartMsg>::value) return read_packed(r, m);
   m->first_index = r.u32();
   m->end_index = r.u32();
   m->start_x_steps = r.i32();
@@ -356,6 +382,7 @@ void write_body(const MoveToMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, MoveToMsg* m) {
+  if (PackedBody<MoveToMsg>::value) return read_packed(r, m);
   m->x_counts = r.i32();
   m->y_counts = r.i32();
   m->speed_um_s = r.u32();
@@ -370,6 +397,7 @@ void write_body(const JogMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, JogMsg* m) {
+  if (PackedBody<JogMsg>::value) return read_packed(r, m);
   m->dx_counts = r.i32();
   m->dy_counts = r.i32();
   m->speed_um_s = r.u32();
@@ -396,6 +424,10 @@ bool read_body(ByteReader& r, SetSettingMsg* m) {
 }
 
 void write_body(const SettingMsg& m, ByteWriter& w) {
+  if (PackedBody<SettingMsg>::value) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u8(m.request_seq);
   w.u8(m.id);
   w.u8(m.settings_count);
@@ -440,6 +472,10 @@ bool read_body(ByteReader& r, CodesMsg* m) {
 }
 
 void write_body(const HelloMsg& m, ByteWriter& w) {
+  if (PackedBody<HelloMsg>::value) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u8(m.protocol_version);
   w.u8(m.firmware_major);
   w.u8(m.firmware_minor);
@@ -485,6 +521,10 @@ bool read_body(ByteReader& r, HelloMsg* m) {
 }
 
 void write_body(const AckMsg& m, ByteWriter& w) {
+  if (PackedBody<AckMsg>::value) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   w.u8(m.acked_seq);
   write_enum(w, m.state);
@@ -504,6 +544,10 @@ bool read_body(ByteReader& r, AckMsg* m) {
 }
 
 void write_body(const NakMsg& m, ByteWriter& w) {
+  if (PackedBody<NakMsg>::value) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   w.u8(m.rejected_seq);
   write_enum(w, m.reason);
@@ -519,6 +563,10 @@ bool read_body(ByteReader& r, NakMsg* m) {
 }
 
 void write_body(const StatusMsg& m, ByteWriter& w) {
+  if (PackedBody<StatusMsg>::value) {
+    w.bytes(&m, sizeof m);
+    return;
+  }
   w.u32(m.session_id);
   write_enum(w, m.state);
   write_enum(w, m.fault);

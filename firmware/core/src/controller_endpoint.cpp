@@ -5,6 +5,7 @@
 // parts. One class with the other parts (controller.h), split by concern into files.
 #include "autoseal/core/controller.h"
 #include "autoseal/core/fixed_point.h"
+#include "autoseal/message_layout.h"
 
 namespace autoseal {
 namespace core {
@@ -47,8 +48,7 @@ void Controller::service() {
   if (status_built_) {
     if (tx_.free_space() < kMaxReplyWireSize) return;  // its snapshot goes before anything else
     status_built_ = false;
-    send_frame(static_cast<uint8_t>(MessageType::kStatus), status_body_, status_body_size_,
-               status_body_valid_);
+    send(status_snapshot_);
     return;
   }
   if (ack_pending_) {
@@ -248,12 +248,21 @@ void Controller::handle_codes(uint8_t seq) {
 template <typename Message>
 void Controller::send(const Message& message) {
   // Only the body is per message type; framing and queueing are shared (flash on the AVR).
+  if (PackedBody<Message>::value) {  // the struct's bytes are the body (message_layout.h)
+    const bool valid = is_valid(message);
+    send_frame(static_cast<uint8_t>(Message::kType), reinterpret_cast<const uint8_t*>(&message),
+               valid ? sizeof message : 0, valid);
+    return;
+  }
   uint8_t body[kMaxBodySize];
   ByteWriter writer(body, sizeof body);
   write_body(message, writer);
   const bool valid = writer.ok() && is_valid(message);
   send_frame(static_cast<uint8_t>(Message::kType), body, valid ? writer.size() : 0, valid);
 }
+
+// SETTING's reply is sent from controller_settings.cpp.
+template void Controller::send<SettingMsg>(const SettingMsg& message);
 
 void Controller::send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid) {
   // A 0x00 before the frame too: line noise then ends there instead of spoiling this frame.
@@ -294,14 +303,10 @@ void Controller::send_nak(uint8_t seq, NakReason reason) {
   send(nak);
 }
 
-// A STATUS in two passes: the snapshot and its body in this one, framing and sending in the next
+// A STATUS in two passes: the snapshot in this one, its body, framing and sending in the next
 // (together they would make the longest main-loop pass on the AVR).
 void Controller::build_status() {
-  const StatusMsg snapshot = status();
-  ByteWriter writer(status_body_, sizeof status_body_);
-  write_body(snapshot, writer);
-  status_body_valid_ = writer.ok() && is_valid(snapshot);
-  status_body_size_ = static_cast<uint8_t>(writer.size());
+  status_snapshot_ = status();
   status_built_ = true;
 }
 
