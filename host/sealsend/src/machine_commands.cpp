@@ -200,16 +200,20 @@ int where_command(Machine& machine) {
   return to_int(ExitCode::kDone);
 }
 
-int goto_command(Machine& machine, const std::string& x_text, const std::string& y_text) {
+// One travel move to `target` (valve closed, nozzle up) through the machine session, `doing`
+// announced; refused before anything moves when the target lies outside the travel ("`what` X,Y
+// is outside the travel ...; `refused`"), which the result's `refused` then holds. `query_after`
+// asks for a STATUS once the move is done (the position to report).
+namespace {
+
+struct TravelRun {
+  MachineRun run;
+  std::optional<LocalEnding> refused;
+};
+
+TravelRun travel_to(Machine& machine, MachineMm target, const char* what, const char* refused,
+                    const char* doing, bool query_after) {
   Reporter& out = machine.reporter();
-  const auto x = sender::parse_mm(x_text);
-  const auto y = sender::parse_mm(y_text);
-  if (!x || !y) {
-    out.error(format("goto: expected two numbers X Y in mm (e.g. `sealsend goto 120 80.5`), found "
-                     "'%s' '%s'",
-                     x_text.c_str(), y_text.c_str()));
-    return to_int(ExitCode::kUsageOrBadFile);
-  }
   std::optional<LocalEnding> local;
   bool queued = false;
   MachineHooks hooks;
@@ -220,25 +224,44 @@ int goto_command(Machine& machine, const std::string& x_text, const std::string&
     }
     queued = true;
     const MachineGeometry g = *session.geometry();
-    const MachineMm target{*x, *y};
-    const auto tx = g.counts_of_mm(*x);
-    const auto ty = g.counts_of_mm(*y);
+    const auto tx = g.counts_of_mm(target.x);
+    const auto ty = g.counts_of_mm(target.y);
     if (!g.inside_mm(target) || !tx || !ty) {
       local = LocalEnding{to_int(ExitCode::kUsageOrBadFile),
-                          format("goto %s is outside the travel %s; nothing moved",
-                                 sender::mm_text(target).c_str(), g.travel_text().c_str())};
+                          format("%s %s is outside the travel %s; %s", what,
+                                 sender::mm_text(target).c_str(), g.travel_text().c_str(), refused)};
       session.close(now);
       return;
     }
-    out.info("travelling to " + sender::mm_text(target) + " (valve closed, nozzle up)");
+    out.info(std::string(doing) + " " + sender::mm_text(target) + " (valve closed, nozzle up)");
     session.enqueue(MachineOp::move_to(*tx, *ty), now);
-    session.enqueue(MachineOp::status(), now);
+    if (query_after) session.enqueue(MachineOp::status(), now);
   };
-  const MachineRun r = machine.run(hooks);
-  if (local && r.outcome.code == ExitCode::kDone) {
-    out.error(local->message);
-    out.event({{"event", "result"}, {"verb", "goto"}, {"exit_code", local->code}, {"message", local->message}});
-    return local->code;
+  TravelRun result{machine.run(hooks), std::nullopt};
+  if (local && result.run.outcome.code == ExitCode::kDone) result.refused = local;
+  return result;
+}
+
+}  // namespace
+
+int goto_command(Machine& machine, const std::string& x_text, const std::string& y_text) {
+  Reporter& out = machine.reporter();
+  const auto x = sender::parse_mm(x_text);
+  const auto y = sender::parse_mm(y_text);
+  if (!x || !y) {
+    out.error(format("goto: expected two numbers X Y in mm (e.g. `sealsend goto 120 80.5`), found "
+                     "'%s' '%s'",
+                     x_text.c_str(), y_text.c_str()));
+    return to_int(ExitCode::kUsageOrBadFile);
+  }
+  const TravelRun travel =
+      travel_to(machine, MachineMm{*x, *y}, "goto", "nothing moved", "travelling to", true);
+  const MachineRun& r = travel.run;
+  if (travel.refused) {
+    out.error(travel.refused->message);
+    out.event({{"event", "result"}, {"verb", "goto"}, {"exit_code", travel.refused->code},
+               {"message", travel.refused->message}});
+    return travel.refused->code;
   }
   std::string text = "arrived";
   if (r.status && r.hello) {
@@ -582,34 +605,12 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
 
 int park_after_job(Machine& machine, MachineMm park) {
   Reporter& out = machine.reporter();
-  std::optional<LocalEnding> local;
-  bool queued = false;
-  MachineHooks hooks;
-  hooks.when_idle = [&](sender::MachineSession& session, sender::TimePoint now) {
-    if (queued) {
-      session.close(now);
-      return;
-    }
-    queued = true;
-    const MachineGeometry g = *session.geometry();
-    const auto x = g.counts_of_mm(park.x);
-    const auto y = g.counts_of_mm(park.y);
-    if (!g.inside_mm(park) || !x || !y) {
-      local = LocalEnding{to_int(ExitCode::kUsageOrBadFile),
-                          format("--park %s is outside the travel %s; not parked",
-                                 sender::mm_text(park).c_str(), g.travel_text().c_str())};
-      session.close(now);
-      return;
-    }
-    out.info("parking at " + sender::mm_text(park) + " (valve closed, nozzle up)");
-    session.enqueue(MachineOp::move_to(*x, *y), now);
-  };
-  const MachineRun r = machine.run(hooks);
-  if (local && r.outcome.code == ExitCode::kDone) {
-    out.error(local->message);
-    return local->code;
+  const TravelRun travel = travel_to(machine, park, "--park", "not parked", "parking at", false);
+  if (travel.refused) {
+    out.error(travel.refused->message);
+    return travel.refused->code;
   }
-  return finish_verb(out, "park", r.outcome, "parked at " + sender::mm_text(park));
+  return finish_verb(out, "park", travel.run.outcome, "parked at " + sender::mm_text(park));
 }
 
 }  // namespace autoseal::sealsend
