@@ -2,6 +2,7 @@
 // queueing, safety (watchdog, stall, following error, e-stop), and motion accuracy.
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
@@ -512,3 +513,10 @@ TEST(Motion, ClosedPathOf1016CodesEndsAtItsStart) {
 
 }  // namespace
 }  // namespace autoseal::test
+
+// boot() clears the state a reset clears with one memset: its every field's default is zero.
+TEST(ResetState, EveryDefaultIsZero) {
+  static const autoseal::core::ResetState state;  // static: its padding zero-initialized too
+  static const unsigned char zeros[sizeof(autoseal::core::ResetState)] = {};
+  EXPECT_EQ(std::memcmp(&state, zeros, sizeof zeros), 0);
+}

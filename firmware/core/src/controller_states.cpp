@@ -7,6 +7,8 @@
 #include "autoseal/core/controller.h"
 #include "autoseal/core/fixed_point.h"
 
+#include <string.h>
+
 namespace autoseal {
 namespace core {
 
@@ -33,47 +35,15 @@ void Controller::boot(uint32_t session_id, ResetCause cause) {
   session_id_ = session_id == 0 ? 1 : session_id;
   if (session_id_ == previous_session_id_) session_id_ = ~session_id_ | 1u;
   reset_cause_ = cause;
-  state_ = ControllerState::kIdle;
-  fault_ = FaultCode::kNone;
-  internal_fault_ = InternalFault::kNone;
-  hold_reason_ = HoldReason::kNone;
-  tick_ = 0;
+  // Every field's reset value is zero (ResetState); its bytes may be cleared as they are.
+  static_assert(__is_trivially_copyable(ResetState), "ResetState is plain bytes");
+  memset(static_cast<void*>(static_cast<ResetState*>(this)), 0, sizeof(ResetState));
   decoder_.reset();
   queue_.reset(0);
   reference_.reset(0, counts_per_step_);
-  end_index_ = 0;
-  first_index_ = 0;
-  done_position_ = {0, 0};
-  underruns_ = 0;
-  in_underrun_ = false;
-  last_rx_tick_ = 0;
-  drive_x_ = 0;
-  drive_y_ = 0;
-  // Machine coordinates are lost with the reset: not homed, counts from here.
-  homed_axes_ = 0;
-  zero_x_ = 0;
-  zero_y_ = 0;
-  job_start_ = {0, 0};
-  job_end_ = JobEnd::kNone;
-  fault_detail_ = 0;
-  nozzle_down_ = false;
-  nozzle_tick_ = 0;
-  valve_open_ = false;
+  soft_limit_index_ = UINT32_MAX;
   armed_limits_ = kMotorsOff.armed_limits;
-  limit_guard_ = 0;
-  buttons_ = 0;
-  buttons_raw_ = 0;
-  buttons_change_tick_ = 0;
-  tx_seq_ = 0;
-  last_command_type_ = 0;
-  last_command_seq_ = 0;
-  corrupt_nak_sent_ = false;
-  link_ = {};
   hello_pending_ = true;
-  status_pending_ = false;
-  ack_pending_ = false;
-  frame_pending_ = false;
-  status_built_ = false;
   save_carry();
 }
 

@@ -104,7 +104,7 @@ __attribute__((noinline)) int32_t PathReference::error_q8(int32_t start_steps, i
   return counts * 256 + direction * progress_q8_;
 }
 
-void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool stop,
+__attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& queue, uint32_t available_end, bool stop,
                          const ControllerConfig& config) {
   if (index_ >= available_end) {
     speed_q8_ = 0;

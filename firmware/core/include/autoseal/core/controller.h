@@ -87,27 +87,126 @@ __attribute__((noinline)) constexpr int32_t mm_s_to_q8(const ControllerConfig& c
 constexpr uint32_t um_s_to_q8_q16(const ControllerConfig& c) {
   return static_cast<uint32_t>(c.counts_per_rev) * 16777u / c.lead_um;
 }
+// Fills `u` in place (no temporary the size of the struct to copy on the AVR), each conversion
+// once.
+constexpr void derive_machine_units(const ControllerConfig& c, MachineUnits* u) {
+  const int32_t travel_x = um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u);
+  const int32_t travel_y = um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u);
+  const int32_t counts_per_step = static_cast<int32_t>(c.counts_per_step());
+  const uint32_t to_q8_q16 = um_s_to_q8_q16(c);
+  u->travel_x_counts = travel_x;
+  u->travel_y_counts = travel_y;
+  u->travel_x_steps = travel_x / counts_per_step;
+  u->travel_y_steps = travel_y / counts_per_step;
+  u->travel_speed_q8 = mm_s_to_q8(c, c.travel_speed_mm_s);
+  u->jog_unhomed_q8 = mm_s_to_q8(c, c.jog_unhomed_mm_s);
+  u->homing_seek_q8 = mm_s_to_q8(c, c.homing_seek_mm_s);
+  u->homing_feed_q8 = mm_s_to_q8(c, c.homing_feed_mm_s);
+  u->homing_backoff_counts = um_to_counts(c, c.homing_backoff_um);
+  u->homing_pulloff_counts = um_to_counts(c, c.homing_pulloff_um);
+  u->homing_margin_counts = um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u);
+  u->um_s_to_q8_q16 = to_q8_q16;
+  // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
+  u->um_s_saturating = (uint32_t{1} << 30) / to_q8_q16;
+  u->moves_fit = travel_x <= TravelMove::kMaxLengthCounts / 2 &&
+                 travel_y <= TravelMove::kMaxLengthCounts / 2;
+}
 constexpr MachineUnits machine_units(const ControllerConfig& c) {
-  return MachineUnits{
-      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u),
-      um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u),
-      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u) / static_cast<int32_t>(c.counts_per_step()),
-      um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u) / static_cast<int32_t>(c.counts_per_step()),
-      mm_s_to_q8(c, c.travel_speed_mm_s),
-      mm_s_to_q8(c, c.jog_unhomed_mm_s),
-      mm_s_to_q8(c, c.homing_seek_mm_s),
-      mm_s_to_q8(c, c.homing_feed_mm_s),
-      um_to_counts(c, c.homing_backoff_um),
-      um_to_counts(c, c.homing_pulloff_um),
-      um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u),
-      um_s_to_q8_q16(c),
-      // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
-      (uint32_t{1} << 30) / um_s_to_q8_q16(c),
-      um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u) <= TravelMove::kMaxLengthCounts / 2 &&
-          um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u) <= TravelMove::kMaxLengthCounts / 2};
+  MachineUnits u = {};
+  derive_machine_units(c, &u);
+  return u;
 }
 
-class Controller {
+// The controller's state that a reset clears, every field's reset value zero, so that boot()
+// clears it in one loop (a store per field is ~600 bytes of the AVR image). What a reset keeps
+// is the Controller's own: the settings and their caches, the reset carry, the observer.
+struct ResetState {
+  AxisServo servo_x_;
+  AxisServo servo_y_;
+
+  ControllerState state_ = ControllerState::kIdle;
+  FaultCode fault_ = FaultCode::kNone;
+  InternalFault internal_fault_ = InternalFault::kNone;
+  HoldReason hold_reason_ = HoldReason::kNone;
+  uint32_t tick_ = 0;
+  SensorSample sample_ = {0, 0, false, 0, 0, 0, 0, 0};
+
+  // Job.
+  uint32_t end_index_ = 0;
+  uint32_t first_index_ = 0;
+  int32_t origin_x_ = 0;
+  int32_t origin_y_ = 0;
+  LatticePoint done_position_ = {0, 0};
+  uint16_t underruns_ = 0;
+  bool in_underrun_ = false;
+
+  LatticePoint job_start_ = {0, 0};  // the job's start, steps from machine zero
+  JobEnd job_end_ = JobEnd::kNone;
+  // The job's soft limit: codes below limit_checked_index_ end inside the travel, and
+  // limit_checked_point_ is where they end; Controller::soft_limit_index_ is the first that
+  // leaves it.
+  uint32_t limit_checked_index_ = 0;
+  LatticePoint limit_checked_point_ = {0, 0};
+
+  // Machine coordinates.
+  uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
+  int32_t zero_x_ = 0;      // encoder counts at machine zero
+  int32_t zero_y_ = 0;
+
+  // Travel moves (HOMING, MOVING, JOGGING).
+  TravelMove travel_;
+  bool travel_stop_ = false;       // braking to rest; the move ends there
+  bool travel_link_lost_ = false;  // that brake is for the link watchdog: IDLE at rest
+  uint16_t arrived_ticks_ = 0;     // since the reference came to rest: the carriage's settling
+  // The jog: continuous, its last refresh, and the JOG that waits for the brake to finish.
+  bool jog_continuous_ = false;
+  uint32_t jog_refresh_tick_ = 0;
+  JogMsg jog_ = {0, 0, 0, 0};
+  bool jog_pending_ = false;
+  JogMsg jog_next_ = {0, 0, 0, 0};
+  // Homing.
+  uint8_t homing_axes_ = 0;   // still to home (the current one included)
+  uint8_t homing_axis_ = 0;   // 0: X, 1: Y
+  uint8_t homing_phase_ = 0;
+  uint8_t homing_released_ticks_ = 0;
+  int32_t homing_zero_ = 0;   // the axis's machine zero once the slow approach tripped
+
+  // Outputs and inputs.
+  bool nozzle_down_ = false;
+  uint32_t nozzle_tick_ = 0;     // when the nozzle output last changed
+  bool valve_open_ = false;
+  uint8_t limit_guard_ = 0;      // pressed switches a motion started away from (not armed)
+  uint8_t fault_detail_ = 0;
+  uint8_t buttons_ = 0;          // debounced
+  uint8_t buttons_raw_ = 0;
+  uint32_t buttons_change_tick_ = 0;
+
+  // Safety.
+  uint32_t last_rx_tick_ = 0;
+  uint16_t stall_ticks_x_ = 0;
+  uint16_t stall_ticks_y_ = 0;
+  int32_t stall_counts_x_ = 0;
+  int32_t stall_counts_y_ = 0;
+  int16_t drive_x_ = 0;
+  int16_t drive_y_ = 0;
+
+  // Protocol.
+  uint8_t tx_seq_ = 0;
+  uint8_t last_command_type_ = 0;  // 0: none executed since boot
+  uint8_t last_command_seq_ = 0;
+  uint32_t last_corrupt_nak_tick_ = 0;
+  bool corrupt_nak_sent_ = false;
+  bool ack_pending_ = false;  // a CODES frame was queued; its ACK goes out next pass
+  uint8_t ack_pending_seq_ = 0;
+  bool frame_pending_ = false;  // the decoder holds a finished frame, handled next pass
+  FrameStatus frame_status_ = FrameStatus::kPending;
+  bool status_pending_ = false;
+  bool status_built_ = false;  // status_snapshot_ holds a STATUS, sent next pass
+  StatusMsg status_snapshot_ = {};
+  LinkCounters link_ = {};
+};
+
+class Controller : private ResetState {
  public:
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
   // no start-up code storing every member (~900 bytes of the AVR image).
@@ -245,7 +344,7 @@ class Controller {
       link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
     }
     corrupt_nak_interval_ticks_ = config_.corrupt_nak_interval_ms;
-    units_ = machine_units(config_);
+    derive_machine_units(config_, &units_);
   }
 
   bool start_job(const StartMsg& start, NakReason* reason);
@@ -323,95 +422,14 @@ class Controller {
   FrameDecoder decoder_;
   CodeQueue queue_;
   PathReference reference_;
-  AxisServo servo_x_;
-  AxisServo servo_y_;
   CodeDoneObserver observer_ = nullptr;
   void* observer_context_ = nullptr;
-
-  ControllerState state_ = ControllerState::kIdle;
-  FaultCode fault_ = FaultCode::kNone;
-  InternalFault internal_fault_ = InternalFault::kNone;
-  HoldReason hold_reason_ = HoldReason::kNone;
+  // What boot() sets to other values than ResetState's zeros.
   ResetCause reset_cause_ = ResetCause::kUnknown;
   uint32_t session_id_ = 1;
-  uint32_t tick_ = 0;
-  SensorSample sample_ = {0, 0, false, 0, 0, 0, 0, 0};
-
-  // Job.
-  uint32_t end_index_ = 0;
-  uint32_t first_index_ = 0;
-  int32_t origin_x_ = 0;
-  int32_t origin_y_ = 0;
-  LatticePoint done_position_ = {0, 0};
-  uint16_t underruns_ = 0;
-  bool in_underrun_ = false;
-
-  LatticePoint job_start_ = {0, 0};  // the job's start, steps from machine zero
-  JobEnd job_end_ = JobEnd::kNone;
-  // The job's soft limit: codes below limit_checked_index_ end inside the travel, and
-  // limit_checked_point_ is where they end; soft_limit_index_ is the first that leaves it.
-  uint32_t limit_checked_index_ = 0;
-  LatticePoint limit_checked_point_ = {0, 0};
-  uint32_t soft_limit_index_ = UINT32_MAX;
-
-  // Machine coordinates.
-  uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
-  int32_t zero_x_ = 0;      // encoder counts at machine zero
-  int32_t zero_y_ = 0;
-
-  // Travel moves (HOMING, MOVING, JOGGING).
-  TravelMove travel_;
-  bool travel_stop_ = false;       // braking to rest; the move ends there
-  bool travel_link_lost_ = false;  // that brake is for the link watchdog: IDLE at rest
-  uint16_t arrived_ticks_ = 0;     // since the reference came to rest: the carriage's settling
-  // The jog: continuous, its last refresh, and the JOG that waits for the brake to finish.
-  bool jog_continuous_ = false;
-  uint32_t jog_refresh_tick_ = 0;
-  JogMsg jog_ = {0, 0, 0, 0};
-  bool jog_pending_ = false;
-  JogMsg jog_next_ = {0, 0, 0, 0};
-  // Homing.
-  uint8_t homing_axes_ = 0;   // still to home (the current one included)
-  uint8_t homing_axis_ = 0;   // 0: X, 1: Y
-  uint8_t homing_phase_ = 0;
-  uint8_t homing_released_ticks_ = 0;
-  int32_t homing_zero_ = 0;   // the axis's machine zero once the slow approach tripped
-
-  // Outputs and inputs.
-  bool nozzle_down_ = false;
-  uint32_t nozzle_tick_ = 0;     // when the nozzle output last changed
-  bool valve_open_ = false;
+  uint32_t soft_limit_index_ = UINT32_MAX;  // ResetState's limit_checked_index_
   uint8_t armed_limits_ = 0x0F;
-  uint8_t limit_guard_ = 0;      // pressed switches a motion started away from (not armed)
-  uint8_t fault_detail_ = 0;
-  uint8_t buttons_ = 0;          // debounced
-  uint8_t buttons_raw_ = 0;
-  uint32_t buttons_change_tick_ = 0;
-
-  // Safety.
-  uint32_t last_rx_tick_ = 0;
-  uint16_t stall_ticks_x_ = 0;
-  uint16_t stall_ticks_y_ = 0;
-  int32_t stall_counts_x_ = 0;
-  int32_t stall_counts_y_ = 0;
-  int16_t drive_x_ = 0;
-  int16_t drive_y_ = 0;
-
-  // Protocol.
-  uint8_t tx_seq_ = 0;
-  uint8_t last_command_type_ = 0;  // 0: none executed since boot
-  uint8_t last_command_seq_ = 0;
-  uint32_t last_corrupt_nak_tick_ = 0;
-  bool corrupt_nak_sent_ = false;
   bool hello_pending_ = false;
-  bool ack_pending_ = false;  // a CODES frame was queued; its ACK goes out next pass
-  uint8_t ack_pending_seq_ = 0;
-  bool frame_pending_ = false;  // the decoder holds a finished frame, handled next pass
-  FrameStatus frame_status_ = FrameStatus::kPending;
-  bool status_pending_ = false;
-  bool status_built_ = false;  // status_snapshot_ holds a STATUS, sent next pass
-  StatusMsg status_snapshot_ = {};
-  LinkCounters link_ = {};
 
   // Settings.
   SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
