@@ -24,6 +24,10 @@ int8_t sign_of(int32_t v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
 // so the AVR reaches the fields at small offsets from it, 2 bytes an access instead of 4.
 #define AUTOSEAL_TRAVEL_METHOD __attribute__((noinline, noclone))
 
+AUTOSEAL_TRAVEL_METHOD bool TravelMove::moving() const { return speed_q8_ != 0; }
+
+AUTOSEAL_TRAVEL_METHOD bool TravelMove::arrived() const { return progress_q8_ == length_q8_; }
+
 AUTOSEAL_TRAVEL_METHOD void TravelMove::hold(int32_t x, int32_t y) {
   *this = TravelMove();
   x_major_ = true;

@@ -32,9 +32,10 @@ class TravelMove {
   // to rest (a dead-man jog, a trip during homing, the link lost).
   void tick(bool stop);
 
-  bool moving() const { return speed_q8_ != 0; }
+  // Out of line: one copy of each 32-bit test for the controller's many calls.
+  bool moving() const;
   // The reference is at the target (and at rest).
-  bool arrived() const { return progress_q8_ == length_q8_; }
+  bool arrived() const;
   // Reference position, whole counts.
   int32_t x() const { return x_; }
   int32_t y() const { return y_; }
