@@ -60,6 +60,14 @@ ActuatorCommand Controller::control_tick(const SensorSample& in) {
   return output(false);
 }
 
+// Out of line: one copy of each 32-bit difference for the core's many calls.
+__attribute__((noinline)) int32_t Controller::measured_x() const {
+  return sample_.encoder_x - origin_x_;
+}
+__attribute__((noinline)) int32_t Controller::measured_y() const {
+  return sample_.encoder_y - origin_y_;
+}
+
 ActuatorCommand Controller::output(bool valve) const {
   if (state_ == ControllerState::kIdle || state_ == ControllerState::kFault) {
     ActuatorCommand off = kMotorsOff;

@@ -311,8 +311,8 @@ class Controller : private ResetState {
   // Motion observers, relative to the job origin (for stats and tests).
   int32_t reference_x_counts() const { return reference_.position_x_counts(); }
   int32_t reference_y_counts() const { return reference_.position_y_counts(); }
-  int32_t measured_x() const { return sample_.encoder_x - origin_x_; }
-  int32_t measured_y() const { return sample_.encoder_y - origin_y_; }
+  int32_t measured_x() const;
+  int32_t measured_y() const;
   int32_t following_error_x_q8() const { return servo_x_.error_q8(); }
   int32_t following_error_y_q8() const { return servo_y_.error_q8(); }
   bool reference_moving() const { return reference_.moving(); }
@@ -353,10 +353,7 @@ class Controller : private ResetState {
   bool pause(HoldReason reason);
   bool resume();
   void abort(JobEnd how);
-  bool in_job() const {
-    return state_ == ControllerState::kRunning || state_ == ControllerState::kStopping ||
-           state_ == ControllerState::kHold;
-  }
+  bool in_job() const;  // RUNNING, STOPPING or HOLD
   bool in_travel() const {
     return state_ == ControllerState::kHoming || state_ == ControllerState::kMoving ||
            state_ == ControllerState::kJogging;

@@ -14,7 +14,9 @@ inline int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
 inline int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 // |v|, saturated: abs32(INT32_MIN) is INT32_MAX (its true magnitude, 2^31, has no int32_t).
-inline int32_t abs32(int32_t v) { return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v); }
+// Out of line, as magnitude_exceeds: the core calls both all over, and the AVR's 32-bit
+// arithmetic is long (one copy instead of one per call, for a few cycles a call).
+__attribute__((noinline)) inline int32_t abs32(int32_t v) { return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v); }
 
 // |v| as unsigned, exact for every v (INT32_MIN gives 2^31): as cheap as a negation.
 inline uint32_t magnitude32(int32_t v) {
@@ -23,7 +25,7 @@ inline uint32_t magnitude32(int32_t v) {
 }
 
 // |v| > limit, for every v and every limit >= 0: the core's limit checks.
-inline bool magnitude_exceeds(int32_t v, int32_t limit) {
+__attribute__((noinline)) inline bool magnitude_exceeds(int32_t v, int32_t limit) {
   return magnitude32(v) > static_cast<uint32_t>(limit);
 }
 

@@ -71,7 +71,7 @@ class SpscRing {
     const uint8_t tail = __atomic_load_n(&tail_, __ATOMIC_ACQUIRE);
     return static_cast<uint16_t>((head - tail) & kMask);
   }
-  uint16_t free_space() const { return static_cast<uint16_t>(kCapacity - size()); }
+  __attribute__((noinline)) uint16_t free_space() const { return static_cast<uint16_t>(kCapacity - size()); }
   bool empty() const { return size() == 0; }
 
   // Consumer side only, with the producer quiet (e.g. at boot).
