@@ -15,7 +15,7 @@ uint8_t code_value(const uint8_t* packed, uint16_t index) {
 
 }  // namespace
 
-void CodeQueue::reset(uint32_t first_index) {
+__attribute__((noinline)) void CodeQueue::reset(uint32_t first_index) {
   done_ = first_index;
   next_ = first_index;
 }

@@ -1,5 +1,9 @@
 // Motion control (motion.h): the path reference's speed profile along the queued codes and the
-// per-axis servo, in integer fixed point.
+// per-axis servo, in integer fixed point. The resets the controller calls from several places
+// are noinline: on the AVR an inlined copy of their 32-bit stores is ~100 bytes each. (step_delta
+// and segment_length_q8 stay inline: PathReference::tick calls them in its look-ahead loop.)
+// PathReference::tick is also noclone, so that it reaches its fields at small offsets from `this`
+// (2 bytes an access instead of 4).
 #include "autoseal/core/motion.h"
 
 #include "autoseal/core/fixed_point.h"
@@ -69,7 +73,7 @@ int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const Control
   return min32(config.cruise_speed_q8, change == 1 ? config.junction_dv_q8 : config.junction_dv_q8 >> 1);
 }
 
-void PathReference::reset(uint32_t first_index, uint16_t counts_per_step) {
+__attribute__((noinline)) void PathReference::reset(uint32_t first_index, uint16_t counts_per_step) {
   index_ = first_index;
   segment_start_ = {0, 0};
   progress_q8_ = 0;
@@ -170,7 +174,7 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
   }
 }
 
-void AxisServo::reset(int32_t measured_counts) {
+__attribute__((noinline)) void AxisServo::reset(int32_t measured_counts) {
   last_counts_ = measured_counts;
   velocity_q8_ = 0;
   integral_q8_ = 0;

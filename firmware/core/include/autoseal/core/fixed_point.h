@@ -1,6 +1,9 @@
 // The integer helpers of the core's fixed-point math (Q8 = 1/256 count), each defined for its
 // whole input range: magnitudes saturate at INT32_MIN instead of overflowing, and division by a
 // power of two truncates toward zero for every int32_t. Main loop and host alike; no <avr/...>.
+// clamp32, abs32 and magnitude_exceeds are out of line (noinline): the core calls them all over,
+// and on the AVR each inlined copy of their 32-bit compares is 20 to 40 bytes of flash; a call
+// costs a few cycles.
 #ifndef AUTOSEAL_CORE_FIXED_POINT_H
 #define AUTOSEAL_CORE_FIXED_POINT_H
 
@@ -11,12 +14,14 @@ namespace core {
 
 inline int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
 inline int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
-inline int32_t clamp32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+__attribute__((noinline)) inline int32_t clamp32(int32_t v, int32_t lo, int32_t hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 // |v|, saturated: abs32(INT32_MIN) is INT32_MAX (its true magnitude, 2^31, has no int32_t).
-// Out of line, as magnitude_exceeds: the core calls both all over, and the AVR's 32-bit
-// arithmetic is long (one copy instead of one per call, for a few cycles a call).
-__attribute__((noinline)) inline int32_t abs32(int32_t v) { return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v); }
+__attribute__((noinline)) inline int32_t abs32(int32_t v) {
+  return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v);
+}
 
 // |v| as unsigned, exact for every v (INT32_MIN gives 2^31): as cheap as a negation.
 inline uint32_t magnitude32(int32_t v) {
