@@ -14,7 +14,7 @@ namespace core {
 namespace {
 
 // The limit switches a motion with these signs drives toward.
-uint8_t toward_mask(int32_t vx, int32_t vy) {
+__attribute__((noinline)) uint8_t toward_mask(int32_t vx, int32_t vy) {
   const uint8_t x = vx < 0 ? limit_switch_bit(LimitSwitchId::kXMin)
                            : (vx > 0 ? limit_switch_bit(LimitSwitchId::kXMax) : uint8_t{0});
   const uint8_t y = vy < 0 ? limit_switch_bit(LimitSwitchId::kYMin)

@@ -15,7 +15,7 @@ namespace core {
 namespace {
 
 constexpr uint32_t kCarryKey = 0xA5C3E10Fu;
-uint32_t carry_check(uint32_t session_id, uint32_t done_index) {
+__attribute__((noinline)) uint32_t carry_check(uint32_t session_id, uint32_t done_index) {
   return (session_id ^ kCarryKey) + (done_index * 2654435761u);
 }
 
@@ -184,7 +184,7 @@ __attribute__((noinline)) bool Controller::in_job() const {
          state_ == ControllerState::kHold;
 }
 
-void Controller::set_nozzle(bool down) {
+__attribute__((noinline)) void Controller::set_nozzle(bool down) {
   if (nozzle_down_ != down) {
     nozzle_down_ = down;
     nozzle_tick_ = tick_;

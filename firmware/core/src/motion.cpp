@@ -43,7 +43,7 @@ static_assert(step_deltas_match(0), "kStepDeltas is direction_code.h's table's d
 
 StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
 
-uint32_t isqrt32(uint32_t value) {
+__attribute__((noinline)) uint32_t isqrt32(uint32_t value) {
   uint32_t root = 0;
   uint32_t bit = 1ul << 30;
   while (bit > value) bit >>= 2;

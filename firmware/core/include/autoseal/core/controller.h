@@ -7,6 +7,8 @@
 // controller_safety.cpp (the control tick, its limits, the hard limits and the operator buttons),
 // code_completion.cpp, controller_moves.cpp (MOVE_TO, JOG and the travel moves' tick),
 // controller_homing.cpp (HOME), controller_settings.cpp (the settings messages and EEPROM).
+// The helpers several parts call are noinline: with LTO the AVR would otherwise carry a copy of
+// their 32-bit loads, stores and compares in every caller (the image's flash budget is 24 KiB).
 #ifndef AUTOSEAL_CORE_CONTROLLER_H
 #define AUTOSEAL_CORE_CONTROLLER_H
 
