@@ -349,7 +349,7 @@ bool Board::take_tick() {
 
 namespace {
 
-int32_t widen(volatile int16_t& edges, int16_t& seen, int32_t& count) {
+__attribute__((noinline)) int32_t widen(volatile int16_t& edges, int16_t& seen, int32_t& count) {
   int16_t now;
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { now = edges; }
   count += static_cast<int16_t>(static_cast<uint16_t>(now) - static_cast<uint16_t>(seen));

@@ -157,7 +157,7 @@ FaultCode Controller::servo_fault(int32_t x, int32_t y) {
 }
 
 // False (and the fault entered) when a servo limit trips or the state is FAULT.
-bool Controller::check_servo_limits(int32_t x, int32_t y) {
+__attribute__((noinline)) bool Controller::check_servo_limits(int32_t x, int32_t y) {
   const FaultCode fault = servo_fault(x, y);
   if (fault != FaultCode::kNone) enter_fault(fault);
   return state_ != ControllerState::kFault;

@@ -1,7 +1,8 @@
 // Motion control (motion.h): the path reference's speed profile along the queued codes and the
 // per-axis servo, in integer fixed point. The resets the controller calls from several places
-// are noinline: on the AVR an inlined copy of their 32-bit stores is ~100 bytes each. (step_delta
-// and segment_length_q8 stay inline: PathReference::tick calls them in its look-ahead loop.)
+// are noinline: on the AVR an inlined copy of their 32-bit stores is ~100 bytes each. (step_delta,
+// segment_length_q8 and junction_speed_limit stay inline: out of line, PathReference::tick's
+// look-ahead loop made the worst control pass thousands of cycles longer.)
 // PathReference::tick is also noclone, so that it reaches its fields at small offsets from `this`
 // (2 bytes an access instead of 4).
 #include "autoseal/core/motion.h"
@@ -13,7 +14,7 @@ namespace core {
 
 namespace {
 
-uint32_t square_saturated(int32_t v) {
+__attribute__((noinline)) uint32_t square_saturated(int32_t v) {
   const uint32_t u = static_cast<uint32_t>(v < 0 ? 0 : v);
   return u > 0xFFFFu ? UINT32_MAX : u * u;
 }
