@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
     std::printf("control loop pass:  last %u cycles, max %u cycles (a period is 16000)%s\n",
                 cost.loop_cycles_last, cost.loop_cycles_max,
                 cost.loop_cycles_max > 16000 ? "  <- over one period" : "");
+    std::printf("  its own work:     max %u cycles (without the interrupts that hit the pass)\n",
+                cost.loop_cycles_own_max);
     std::printf("main-loop pass:     max %u cycles (a control period plus the protocol work)\n",
                 cost.pass_cycles_max);
     std::printf("rest of a pass:     max %u cycles (protocol, LED and watchdog after a control "

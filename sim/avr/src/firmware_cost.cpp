@@ -13,6 +13,8 @@ namespace {
 
 using namespace atmega2560;
 constexpr uint8_t kStackPaint = 0xC5;
+// The ATmega2560's interrupt vector table: 57 vectors of 4 bytes from address 0.
+constexpr uint32_t kVectorTableBytes = 57 * 4;
 
 }  // namespace
 
@@ -39,6 +41,17 @@ uint16_t AvrMachine::stack_pointer() const {
 
 void AvrMachine::time_control_pass() {
   if (in_control_pass_) {
+    // The interrupts that hit the pass: from the vector (5 cycles of response already spent)
+    // until the I flag is set again (RETI).
+    if (in_pass_isr_) {
+      if (avr_->sreg[kSregI]) {
+        pass_isr_cycles_ += avr_->cycle - pass_isr_start_;
+        in_pass_isr_ = false;
+      }
+    } else if (avr_->pc < kVectorTableBytes && avr_->pc % 4 == 0 && !avr_->sreg[kSregI]) {
+      pass_isr_start_ = avr_->cycle - 5;
+      in_pass_isr_ = true;
+    }
     // Back in the caller once the call's 3-byte return address is popped (ISRs only push more).
     if (stack_pointer() >= pass_stack_ + 3) {
       in_control_pass_ = false;
@@ -47,6 +60,8 @@ void AvrMachine::time_control_pass() {
         const uint32_t spent = static_cast<uint32_t>(avr_->cycle - pass_entry_cycle_);
         cost_.loop_cycles_last = spent;
         cost_.loop_cycles_max = std::max(cost_.loop_cycles_max, spent);
+        const uint32_t own = spent - static_cast<uint32_t>(std::min<uint64_t>(pass_isr_cycles_, spent));
+        cost_.loop_cycles_own_max = std::max(cost_.loop_cycles_own_max, own);
       }
     }
     return;
@@ -63,6 +78,8 @@ void AvrMachine::time_control_pass() {
     }
     pass_entry_cycle_ = avr_->cycle;
     pass_stack_ = stack_pointer();
+    pass_isr_cycles_ = 0;
+    in_pass_isr_ = false;
     in_control_pass_ = true;
   }
 }

@@ -24,6 +24,9 @@ struct FirmwareCost {
   // Timed by the harness around the image's sealfw_control_pass() (ISRs that hit it included).
   uint32_t loop_cycles_last = 0;  // the last control period: sensors, controller, actuators
   uint32_t loop_cycles_max = 0;   // the longest control period
+  // The longest control period without the interrupts that hit it: the pass's own work, which
+  // does not change with where the encoder edges and UART bytes happen to fall.
+  uint32_t loop_cycles_own_max = 0;
   uint32_t pass_cycles_max = 0;   // the longest main-loop pass: a control period plus protocol
   // The longest stretch from a control pass's return to the next one's entry: the protocol work,
   // LED and watchdog of the rest of that main-loop pass (what can hold up the next tick).
@@ -149,6 +152,9 @@ class AvrMachine {
   uint64_t pass_entry_cycle_ = 0;
   uint64_t last_pass_cycle_ = 0;
   uint64_t pass_return_cycle_ = 0;  // 0: no control pass returned since boot
+  uint64_t pass_isr_cycles_ = 0;    // in interrupts since the pass's entry
+  uint64_t pass_isr_start_ = 0;
+  bool in_pass_isr_ = false;
   uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
   std::deque<uint8_t> to_controller_;
   std::deque<uint8_t> to_host_;
