@@ -9,38 +9,52 @@
 namespace autoseal {
 namespace core {
 
+namespace {
+
+// What code_reached() asks of each axis.
+struct ReachLimits {
+  int32_t tolerance;         // a moving axis may be this short of its target, a still one this off
+  int32_t settle_tolerance;  // settling: within this of the target
+  int32_t settle_speed_q8;   // and at most this fast
+  bool settle;               // the code ends at rest on its target
+};
+
+// One axis of code_reached(): `error` is measured minus target (counts), `direction` and `next`
+// the axis's step in this code and in the next, `speed_q8` its measured speed. Out of line: one
+// copy for both axes.
+__attribute__((noinline)) bool axis_reached(int32_t error, int8_t direction, int8_t next,
+                                            int32_t speed_q8, const ReachLimits& limits) {
+  if (limits.settle) {
+    return !magnitude_exceeds(error, limits.settle_tolerance) &&
+           !magnitude_exceeds(speed_q8, limits.settle_speed_q8);
+  }
+  // A moving axis has reached its target, or passed it. Still in this code but moving in the
+  // next: at the target or already on its way.
+  const int8_t toward = direction != 0 ? direction : next;
+  if (toward > 0) return error >= -limits.tolerance;
+  if (toward < 0) return error <= limits.tolerance;
+  return !magnitude_exceeds(error, limits.tolerance);
+}
+
+}  // namespace
+
 bool Controller::code_reached(uint32_t index, LatticePoint target, bool settle) const {
   const StepDelta d = step_delta(queue_.at(index));
   const bool has_next = index + 1 < queue_.next_index();
   const StepDelta next = has_next ? step_delta(queue_.at(index + 1)) : StepDelta{0, 0};
   const int32_t cps = counts_per_step_;
-  const int32_t error[2] = {measured_x() - target.x * cps, measured_y() - target.y * cps};
-  const int32_t direction[2] = {d.dx, d.dy};
-  const int32_t next_direction[2] = {next.dx, next.dy};
-  const int32_t speed[2] = {servo_x_.velocity_q8(), servo_y_.velocity_q8()};
   // The job's last code lands within half the tolerance at a quarter of the settle speed: the
   // motors go off right after it, and a closed path must end where it began.
   const uint8_t last = index + 1 == end_index_ ? 1 : 0;
-  const int32_t settle_tolerance = config_.tolerance_counts >> last;
-  const int32_t settle_speed_q8 = config_.settle_speed_counts << (8 - 2 * last);
-  for (int axis = 0; axis < 2; ++axis) {
-    if (settle) {
-      if (magnitude_exceeds(error[axis], settle_tolerance)) return false;
-      if (magnitude_exceeds(speed[axis], settle_speed_q8)) return false;
-    } else if (direction[axis] != 0) {
-      // A moving axis has reached its target, or passed it.
-      if (error[axis] * direction[axis] < -config_.tolerance_counts) return false;
-    } else if (next_direction[axis] != 0) {
-      // Still in this code, moving in the next: at the target or already on its way.
-      if (error[axis] * next_direction[axis] < -config_.tolerance_counts) return false;
-    } else if (magnitude_exceeds(error[axis], config_.tolerance_counts)) {
-      return false;
-    }
-  }
-  return true;
+  const ReachLimits limits = {config_.tolerance_counts, config_.tolerance_counts >> last,
+                              config_.settle_speed_counts << (8 - 2 * last), settle};
+  return axis_reached(measured_x() - target.x * cps, d.dx, next.dx, servo_x_.velocity_q8(),
+                      limits) &&
+         axis_reached(measured_y() - target.y * cps, d.dy, next.dy, servo_y_.velocity_q8(),
+                      limits);
 }
 
-void Controller::complete_codes() {
+__attribute__((noinline)) void Controller::complete_codes() {
   // Codes the reference has passed, oldest first. If the carriage has reached a later one it has
   // been through the earlier ones too (a reversal it turned short of, say): they complete with
   // it, so completion can never stall behind a code the carriage missed by a hair.

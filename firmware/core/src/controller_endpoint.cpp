@@ -306,7 +306,7 @@ void Controller::send_nak(uint8_t seq, NakReason reason) {
 // A STATUS in two passes: the snapshot in this one, its body, framing and sending in the next
 // (together they would make the longest main-loop pass on the AVR).
 void Controller::build_status() {
-  status_snapshot_ = status();
+  fill_status(&status_snapshot_);
   status_built_ = true;
 }
 
@@ -338,6 +338,14 @@ HelloMsg Controller::hello() const {
 
 StatusMsg Controller::status() const {
   StatusMsg s;
+  fill_status(&s);
+  return s;
+}
+
+// In place: on the AVR no temporary to copy into the snapshot (noclone: `status` stays a pointer,
+// its fields reached at small offsets from it).
+__attribute__((noinline, noclone)) void Controller::fill_status(StatusMsg* status) const {
+  StatusMsg& s = *status;
   s.session_id = session_id_;
   s.state = state_;
   s.fault = fault_;
@@ -369,7 +377,6 @@ StatusMsg Controller::status() const {
   s.flags = static_cast<uint8_t>(flags | settings_flags());
   s.settings_origin = settings_origin_;
   s.job_end = job_end_;
-  return s;
 }
 
 }  // namespace core

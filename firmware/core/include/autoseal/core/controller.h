@@ -401,6 +401,7 @@ class Controller : private ResetState {
   void send_ack(uint8_t seq);
   void send_nak(uint8_t seq, NakReason reason);
   void build_status();
+  void fill_status(StatusMsg* status) const;
   void send_hello();
   template <typename Message>
   void send(const Message& message);

@@ -1,7 +1,7 @@
 // The integer helpers of the core's fixed-point math (Q8 = 1/256 count), each defined for its
 // whole input range: magnitudes saturate at INT32_MIN instead of overflowing, and division by a
 // power of two truncates toward zero for every int32_t. Main loop and host alike; no <avr/...>.
-// clamp32, abs32 and magnitude_exceeds are out of line (noinline): the core calls them all over,
+// clamp32, abs32, magnitude_exceeds and div_pow2 are out of line (noinline): the core calls them all over,
 // and on the AVR each inlined copy of their 32-bit compares is 20 to 40 bytes of flash; a call
 // costs a few cycles.
 #ifndef AUTOSEAL_CORE_FIXED_POINT_H
@@ -39,7 +39,7 @@ __attribute__((noinline)) inline bool magnitude_exceeds(int32_t v, int32_t limit
 // power of two. A negative x is biased by 2^bits - 1 (which cannot overflow) before the
 // arithmetic right shift (GCC shifts signed values arithmetically; C++20 requires it).
 template <int bits>
-inline int32_t div_pow2(int32_t x) {
+__attribute__((noinline)) inline int32_t div_pow2(int32_t x) {
   static_assert(bits > 0 && bits < 31, "a shift of 1..30 bits");
   const int32_t bias = (x >> 31) & ((int32_t{1} << bits) - 1);
   return (x + bias) >> bits;
