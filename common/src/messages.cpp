@@ -276,27 +276,53 @@ bool is_valid(const SaveSettingsMsg&) { return true; }
 
 bool is_valid(const SettingMsg& m) { return m.id < m.settings_count; }
 
-bool is_valid(const CodesMsg& m) {
-  if (m.count == 0 || m.count > kMaxCodesPerFrame) {
+namespace {
+
+// CODES's fields: a count in 1..kMaxCodesPerFrame, indices that do not wrap, every code valid
+// and the pad nibble of an odd count zero.
+bool codes_valid(uint32_t first_index, uint8_t count, const uint8_t* packed) {
+  if (count == 0 || count > kMaxCodesPerFrame) {
     return false;
   }
-  if (m.first_index > UINT32_MAX - m.count) {
+  if (first_index > UINT32_MAX - count) {
     return false;
   }
   // A byte at a time (two codes): this runs for every CODES frame on the AVR.
-  const uint8_t full_bytes = static_cast<uint8_t>(m.count / 2);
+  const uint8_t full_bytes = static_cast<uint8_t>(count / 2);
   for (uint8_t i = 0; i < full_bytes; ++i) {
-    const uint8_t byte = m.packed[i];
+    const uint8_t byte = packed[i];
     if (!is_direction_code(static_cast<uint8_t>(byte >> 4)) ||
         !is_direction_code(static_cast<uint8_t>(byte & 0x0F))) {
       return false;
     }
   }
-  if (m.count % 2 == 0) {
+  if (count % 2 == 0) {
     return true;
   }
-  const uint8_t last = m.packed[full_bytes];
+  const uint8_t last = packed[full_bytes];
   return is_direction_code(static_cast<uint8_t>(last >> 4)) && (last & 0x0F) == 0;
+}
+
+}  // namespace
+
+bool is_valid(const CodesMsg& m) { return codes_valid(m.first_index, m.count, m.packed); }
+
+DecodeResult decode_codes(const uint8_t* body, size_t body_size, CodesView* out) {
+  if (body_size < kCodesHeaderSize) {
+    return DecodeResult::kBadLength;
+  }
+  out->first_index = static_cast<uint32_t>(body[0]) | static_cast<uint32_t>(body[1]) << 8 |
+                     static_cast<uint32_t>(body[2]) << 16 | static_cast<uint32_t>(body[3]) << 24;
+  out->count = body[4];
+  out->packed = body + kCodesHeaderSize;
+  if (out->count == 0 || out->count > kMaxCodesPerFrame) {
+    return DecodeResult::kBadField;  // the length is fine as far as it can be told; the count is not
+  }
+  if (body_size - kCodesHeaderSize != static_cast<size_t>((out->count + 1) / 2)) {
+    return DecodeResult::kBadLength;
+  }
+  return codes_valid(out->first_index, out->count, out->packed) ? DecodeResult::kOk
+                                                                : DecodeResult::kBadField;
 }
 
 bool is_valid(const HelloMsg& m) {
@@ -451,24 +477,18 @@ void write_body(const CodesMsg& m, ByteWriter& w) {
 }
 
 bool read_body(ByteReader& r, CodesMsg* m) {
-  m->first_index = r.u32();
-  m->count = r.u8();
-  if (!r.ok()) {
+  CodesView codes;
+  const size_t size = r.remaining();
+  const DecodeResult result = decode_codes(r.here(), size, &codes);
+  // done() false for a length error (decode_message's kBadLength), true for a bad field.
+  r.skip(result == DecodeResult::kBadLength ? size + 1 : size);
+  if (result != DecodeResult::kOk) {
     return false;
   }
-  const size_t bytes = r.remaining();
-  if (m->count == 0 || m->count > kMaxCodesPerFrame) {
-    r.skip(bytes);  // the length is fine as far as it can be told; the count is not
-    return false;
-  }
-  if (bytes != static_cast<size_t>((m->count + 1) / 2)) {
-    r.skip(bytes + 1);  // makes done() false: a length error
-    return false;
-  }
-  // One copy, not a checked read per byte: this runs for every CODES frame on the AVR.
-  memcpy(m->packed, r.here(), bytes);
-  r.skip(bytes);
-  return r.done() && is_valid(*m);
+  m->first_index = codes.first_index;
+  m->count = codes.count;
+  memcpy(m->packed, codes.packed, (codes.count + 1u) / 2);
+  return true;
 }
 
 void write_body(const HelloMsg& m, ByteWriter& w) {

@@ -344,6 +344,45 @@ TEST(Messages, CodesOutOfRangeFieldsAreRejected) {
   EXPECT_TRUE(wire_of(wrap).empty()) << "the encoder refuses it too";
 }
 
+// The controller checks CODES where the body lies (decode_codes): the same verdict as
+// decode_message for every body, broken ones included, and the codes read in place.
+TEST(Messages, CodesInPlaceAgreeWithTheCopyingDecode) {
+  std::mt19937 rng(11);
+  std::vector<Bytes> bodies;
+  for (int n = 1; n <= kMaxCodesPerFrame; n += 7) {
+    std::vector<int> values(static_cast<size_t>(n));
+    for (int& v : values) v = static_cast<int>(rng() % 9);
+    bodies.push_back(body_of(codes_of(static_cast<uint32_t>(rng()), values)));
+  }
+  const size_t valid = bodies.size();
+  for (size_t i = 0; i < valid; ++i) {
+    for (int k = 0; k < 6; ++k) {
+      Bytes bad = bodies[i];
+      const size_t at = rng() % bad.size();
+      bad[at] = static_cast<uint8_t>(rng());
+      bodies.push_back(bad);
+      bad.resize(rng() % (bad.size() + 2));
+      bodies.push_back(bad);
+    }
+  }
+  bodies.push_back(body_of(codes_of(0xFFFFFFFE, {2, 2, 2})));
+  size_t ok = 0;
+  for (const Bytes& body : bodies) {
+    CodesMsg copied{};
+    CodesView in_place{};
+    const DecodeResult expected = decode_body(body, &copied);
+    ASSERT_EQ(decode_codes(body.data(), body.size(), &in_place), expected);
+    if (expected != DecodeResult::kOk) continue;
+    ++ok;
+    EXPECT_EQ(in_place.first_index, copied.first_index);
+    ASSERT_EQ(in_place.count, copied.count);
+    EXPECT_EQ(in_place.packed, body.data() + kCodesHeaderSize) << "read where it lies";
+    EXPECT_EQ(std::memcmp(in_place.packed, copied.packed, (copied.count + 1u) / 2), 0);
+  }
+  EXPECT_GE(ok, valid) << "every valid body decodes";
+  EXPECT_LT(ok, bodies.size()) << "and the broken ones do not all pass";
+}
+
 TEST(Messages, EveryOutOfRangeHelloFieldIsRejected) {
   HelloMsg out{};
   auto with = [](auto change) {

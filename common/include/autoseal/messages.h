@@ -511,6 +511,16 @@ DecodeResult decode_message(const FrameDecoder& frame, Message* out) {
   return decode_message(frame.type(), frame.body(), frame.body_size(), out);
 }
 
+// A CODES body checked where it lies, its codes not copied: the controller queues them straight
+// from the frame. The same checks, and so the same result, as decode_message into a CodesMsg
+// (whose read_body uses this).
+struct CodesView {
+  uint32_t first_index;
+  uint8_t count;
+  const uint8_t* packed;  // (count + 1) / 2 bytes inside the body, two codes a byte
+};
+DecodeResult decode_codes(const uint8_t* body, size_t body_size, CodesView* out);
+
 }  // namespace autoseal
 
 #endif  // AUTOSEAL_MESSAGES_H

@@ -156,7 +156,7 @@ DecodeResult Controller::empty_body_result() const {
   return decoder_.body_size() == 0 ? DecodeResult::kOk : DecodeResult::kBadLength;
 }
 
-void Controller::handle_command(uint8_t type, uint8_t seq) {
+__attribute__((noinline)) void Controller::handle_command(uint8_t type, uint8_t seq) {
   // Length and fields first: a malformed retransmission is refused, not taken for a duplicate.
   DecodeResult r = DecodeResult::kOk;
   // One of them per frame: a union keeps the AVR's stack frame small (offsets below 64 bytes
@@ -206,8 +206,8 @@ void Controller::handle_command(uint8_t type, uint8_t seq) {
 }
 
 void Controller::handle_codes(uint8_t seq) {
-  CodesMsg codes;
-  const DecodeResult r = decode_message(decoder_, &codes);
+  CodesView codes;  // the codes stay in the decoder's frame, queued from there
+  const DecodeResult r = decode_codes(decoder_.body(), decoder_.body_size(), &codes);
   if (r != DecodeResult::kOk) {
     send_nak(seq, nak_for(r));
     return;
