@@ -38,16 +38,25 @@ __attribute__((noinline)) void probe_put(size_t at, uint32_t value, uint8_t byte
   }
 }
 
-void record_code_done(void*, const autoseal::core::CodeDone& done) {
+// The probe's record is CodeDone's first bytes as the AVR lays them out (1-byte alignment,
+// little-endian): one copy.
+using autoseal::core::CodeDone;
+static_assert(offsetof(CodeDone, index) == mega2560::kProbeRecordIndex &&
+                  offsetof(CodeDone, code) == mega2560::kProbeRecordCode &&
+                  offsetof(CodeDone, target) == mega2560::kProbeRecordTargetX &&
+                  offsetof(CodeDone, target) + 4 == mega2560::kProbeRecordTargetY &&
+                  offsetof(CodeDone, measured_x) == mega2560::kProbeRecordMeasuredX &&
+                  offsetof(CodeDone, measured_y) == mega2560::kProbeRecordMeasuredY &&
+                  sizeof(CodeDone::measured_y) + mega2560::kProbeRecordMeasuredY ==
+                      mega2560::kProbeRecordSize,
+              "the probe's record is CodeDone's first bytes");
+
+void record_code_done(void*, const CodeDone& done) {
   const uint8_t count = sealfw_probe[mega2560::kProbeWriteCount];
   const size_t at = mega2560::kProbeRing +
                     (count % mega2560::kProbeRecords) * mega2560::kProbeRecordSize;
-  probe_put(at + mega2560::kProbeRecordIndex, done.index, 4);
-  probe_put(at + mega2560::kProbeRecordCode, autoseal::to_value(done.code), 1);
-  probe_put(at + mega2560::kProbeRecordTargetX, static_cast<uint32_t>(done.target.x), 4);
-  probe_put(at + mega2560::kProbeRecordTargetY, static_cast<uint32_t>(done.target.y), 4);
-  probe_put(at + mega2560::kProbeRecordMeasuredX, static_cast<uint32_t>(done.measured_x), 4);
-  probe_put(at + mega2560::kProbeRecordMeasuredY, static_cast<uint32_t>(done.measured_y), 4);
+  const uint8_t* record = reinterpret_cast<const uint8_t*>(&done);
+  for (uint8_t i = 0; i < mega2560::kProbeRecordSize; ++i) sealfw_probe[at + i] = record[i];
   sealfw_probe[mega2560::kProbeWriteCount] = static_cast<uint8_t>(count + 1);
 }
 
