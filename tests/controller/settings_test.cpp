@@ -261,6 +261,32 @@ TEST(Settings, ASetTakesEffectAtOnce) {
   EXPECT_EQ(s.settings_origin, SettingsOrigin::kDefaultsBlank);
 }
 
+// A SET_SETTING's machine units (divisions: ~14,000 AVR cycles in all) are derived a step per
+// service() call, never in one long pass, and before another frame is handled: a MOVE_TO right
+// behind the SET sees the new travel.
+TEST(Settings, AFrameRightBehindASetSeesItsMachineUnits) {
+  Rig rig;
+  ASSERT_TRUE(rig.home());
+  rig.replies.clear();
+  const int32_t x_350_mm = core::um_to_counts(rig.controller().config(), 350000);
+  ASSERT_LE(x_350_mm, rig.controller().units().travel_x_counts) << "inside the default travel";
+  std::vector<uint8_t> wire(2 * kMaxWireFrameSize);
+  size_t n = encode_message(SetSettingMsg{id_of(SettingId::travel_x_mm), 300}, 101, wire.data(),
+                            wire.size());
+  n += encode_message(MoveToMsg{x_350_mm, 1000, 0}, 102, wire.data() + n, wire.size() - n);
+  wire.resize(n);
+  rig.send_bytes(wire);  // both frames in one go: the MOVE_TO waits while the units are derived
+  EXPECT_EQ(rig.ack(101).acked_seq, 101);
+  EXPECT_EQ(rig.nak(102).reason, NakReason::kOutsideTravel) << "the new travel, not the old one";
+  EXPECT_EQ(rig.state(), ControllerState::kIdle);
+  const core::MachineUnits now = rig.controller().units();
+  const core::MachineUnits fresh = core::machine_units(rig.controller().config());
+  EXPECT_EQ(now.travel_x_counts, fresh.travel_x_counts);
+  EXPECT_EQ(now.travel_x_steps, fresh.travel_x_steps);
+  EXPECT_EQ(now.um_s_saturating, fresh.um_s_saturating);
+  EXPECT_EQ(now.moves_fit, fresh.moves_fit);
+}
+
 TEST(Settings, SetAndSaveAreRefusedDuringAJobAndTakenInFault) {
   Rig rig;
   rig.start(0, 10);

@@ -45,6 +45,11 @@ void Controller::service() {
   // One bounded step per call: one reply sent, one received frame handled, or at most
   // kRxBytesPerService bytes decoded. So the protocol's share of a main-loop pass stays far below
   // a control period on the AVR and the next tick is never late, whatever the host sends.
+  if (units_step_ < kMachineUnitsSteps) {
+    derive_machine_units_step(config_, &units_, units_step_);
+    ++units_step_;
+    return;
+  }
   if (status_built_) {
     if (tx_.free_space() < kMaxReplyWireSize) return;  // its snapshot goes before anything else
     status_built_ = false;

@@ -197,7 +197,8 @@ bool Controller::set_setting(uint8_t id, int32_t value) {
     put_setting(&config_, id, old);
     return false;
   }
-  derive_config();
+  derive_ticks();
+  units_step_ = 0;  // the machine units in the next service() calls
   settings_unsaved_ = true;
   if (settings_saving()) {
     save_offset_ = 0;  // what is being written is out of date: start the image again

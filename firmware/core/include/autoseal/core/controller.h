@@ -89,29 +89,41 @@ __attribute__((noinline)) constexpr int32_t mm_s_to_q8(const ControllerConfig& c
 constexpr uint32_t um_s_to_q8_q16(const ControllerConfig& c) {
   return static_cast<uint32_t>(c.counts_per_rev) * 16777u / c.lead_um;
 }
-// Fills `u` in place (no temporary the size of the struct to copy on the AVR), each conversion
-// once.
+// The machine units are derived in steps of at most three divisions (~2000 AVR cycles), so that
+// a settings change never makes a long main-loop pass: Controller::service() derives one step a
+// call. `u` is filled in place (no temporary the size of the struct to copy on the AVR).
+constexpr uint8_t kMachineUnitsSteps = 9;
+__attribute__((noinline)) constexpr void derive_machine_units_step(const ControllerConfig& c, MachineUnits* u, uint8_t step) {
+  if (step == 0) {
+    u->travel_x_counts = um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u);
+  } else if (step == 1) {
+    u->travel_y_counts = um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u);
+  } else if (step == 2) {  // after the travel in counts
+    const int32_t counts_per_step = static_cast<int32_t>(c.counts_per_step());
+    u->travel_x_steps = u->travel_x_counts / counts_per_step;
+    u->travel_y_steps = u->travel_y_counts / counts_per_step;
+    u->moves_fit = u->travel_x_counts <= TravelMove::kMaxLengthCounts / 2 &&
+                   u->travel_y_counts <= TravelMove::kMaxLengthCounts / 2;
+  } else if (step == 3) {
+    u->travel_speed_q8 = mm_s_to_q8(c, c.travel_speed_mm_s);
+    u->jog_unhomed_q8 = mm_s_to_q8(c, c.jog_unhomed_mm_s);
+  } else if (step == 4) {
+    u->homing_seek_q8 = mm_s_to_q8(c, c.homing_seek_mm_s);
+    u->homing_feed_q8 = mm_s_to_q8(c, c.homing_feed_mm_s);
+  } else if (step == 5) {
+    u->homing_backoff_counts = um_to_counts(c, c.homing_backoff_um);
+  } else if (step == 6) {
+    u->homing_pulloff_counts = um_to_counts(c, c.homing_pulloff_um);
+  } else if (step == 7) {
+    u->homing_margin_counts = um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u);
+  } else {
+    u->um_s_to_q8_q16 = um_s_to_q8_q16(c);
+    // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
+    u->um_s_saturating = (uint32_t{1} << 30) / u->um_s_to_q8_q16;
+  }
+}
 constexpr void derive_machine_units(const ControllerConfig& c, MachineUnits* u) {
-  const int32_t travel_x = um_to_counts(c, static_cast<uint32_t>(c.travel_x_mm) * 1000u);
-  const int32_t travel_y = um_to_counts(c, static_cast<uint32_t>(c.travel_y_mm) * 1000u);
-  const int32_t counts_per_step = static_cast<int32_t>(c.counts_per_step());
-  const uint32_t to_q8_q16 = um_s_to_q8_q16(c);
-  u->travel_x_counts = travel_x;
-  u->travel_y_counts = travel_y;
-  u->travel_x_steps = travel_x / counts_per_step;
-  u->travel_y_steps = travel_y / counts_per_step;
-  u->travel_speed_q8 = mm_s_to_q8(c, c.travel_speed_mm_s);
-  u->jog_unhomed_q8 = mm_s_to_q8(c, c.jog_unhomed_mm_s);
-  u->homing_seek_q8 = mm_s_to_q8(c, c.homing_seek_mm_s);
-  u->homing_feed_q8 = mm_s_to_q8(c, c.homing_feed_mm_s);
-  u->homing_backoff_counts = um_to_counts(c, c.homing_backoff_um);
-  u->homing_pulloff_counts = um_to_counts(c, c.homing_pulloff_um);
-  u->homing_margin_counts = um_to_counts(c, static_cast<uint32_t>(c.homing_margin_mm) * 1000u);
-  u->um_s_to_q8_q16 = to_q8_q16;
-  // A wire speed at or above this is the velocity clamp: the product below stays in 32 bits.
-  u->um_s_saturating = (uint32_t{1} << 30) / to_q8_q16;
-  u->moves_fit = travel_x <= TravelMove::kMaxLengthCounts / 2 &&
-                 travel_y <= TravelMove::kMaxLengthCounts / 2;
+  for (uint8_t step = 0; step < kMachineUnitsSteps; ++step) derive_machine_units_step(c, u, step);
 }
 constexpr MachineUnits machine_units(const ControllerConfig& c) {
   MachineUnits u = {};
@@ -339,6 +351,12 @@ class Controller : private ResetState {
   // costs ~600 AVR cycles: never per tick. Times in ms are ticks as they are (kControlPeriodUs
   // is 1000, static_asserted in controller_config.h).
   constexpr void derive_config() {
+    derive_ticks();
+    derive_machine_units(config_, &units_);
+    units_step_ = kMachineUnitsSteps;
+  }
+  // The caches but the machine units: a division or two.
+  __attribute__((noinline)) constexpr void derive_ticks() {
     counts_per_step_ = config_.counts_per_step();
     stall_limit_ticks_ = config_.stall_ms;
     link_timeout_ticks_ = config_.link_timeout_ms;
@@ -346,7 +364,6 @@ class Controller : private ResetState {
       link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
     }
     corrupt_nak_interval_ticks_ = config_.corrupt_nak_interval_ms;
-    derive_machine_units(config_, &units_);
   }
 
   bool start_job(const StartMsg& start, NakReason* reason);
@@ -418,6 +435,9 @@ class Controller : private ResetState {
   uint32_t corrupt_nak_interval_ticks_ = 0;
   uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
   MachineUnits units_ = {};
+  // A SET_SETTING's machine units: the next step to derive (kMachineUnitsSteps: none pending).
+  // service() derives them before it handles another frame, so no command sees them half done.
+  uint8_t units_step_ = kMachineUnitsSteps;
 
   FrameDecoder decoder_;
   CodeQueue queue_;
