@@ -19,6 +19,16 @@ constexpr size_t kMaxReplyWireSize =
 constexpr uint16_t kTxReserve = static_cast<uint16_t>(2 * kMaxReplyWireSize);
 static_assert(kTxReserve <= SerialTx::kCapacity, "TX ring too small for two replies");
 
+// Every reply is held to its message's rules (is_valid) before it goes out on the host's build of
+// the core (every test and sealsim run): one that breaks them is FAULT(INTERNAL,
+// REPLY_UNENCODABLE). The AVR image leaves that to the receiver, which checks every frame it
+// gets (sealsend does): the same core, without ~360 bytes of its flash.
+#if defined(__AVR__)
+constexpr bool kCheckOwnReplies = false;
+#else
+constexpr bool kCheckOwnReplies = true;
+#endif
+
 bool is_command(uint8_t type) {
   switch (static_cast<MessageType>(type)) {
     case MessageType::kStart:
@@ -254,7 +264,7 @@ template <typename Message>
 void Controller::send(const Message& message) {
   // Only the body is per message type; framing and queueing are shared (flash on the AVR).
   if (PackedBody<Message>::value) {  // the struct's bytes are the body (message_layout.h)
-    const bool valid = is_valid(message);
+    const bool valid = !kCheckOwnReplies || is_valid(message);
     send_frame(static_cast<uint8_t>(Message::kType), reinterpret_cast<const uint8_t*>(&message),
                valid ? sizeof message : 0, valid);
     return;
