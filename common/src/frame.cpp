@@ -29,7 +29,7 @@ size_t encode_frame(uint8_t type, uint8_t seq, const uint8_t* body, size_t body_
   return encoded + 1;
 }
 
-void FrameDecoder::reset() {
+void FrameDecoderCore::reset() {
   size_ = 0;
   crc_ = kCrc16Init;
   code_ = 0;
@@ -39,7 +39,7 @@ void FrameDecoder::reset() {
   overflow_ = false;
 }
 
-bool FrameDecoder::append(uint8_t byte) {
+bool FrameDecoderCore::append(uint8_t byte) {
   if (size_ >= kMaxFrameSize) {
     overflow_ = true;
     return false;
@@ -52,7 +52,7 @@ bool FrameDecoder::append(uint8_t byte) {
   return true;
 }
 
-FrameStatus FrameDecoder::push(uint8_t byte) {
+FrameStatus FrameDecoderCore::push(uint8_t byte) {
   if (byte == kFrameDelimiter) {
     return finish();
   }
@@ -78,7 +78,7 @@ FrameStatus FrameDecoder::push(uint8_t byte) {
   return FrameStatus::kPending;
 }
 
-FrameStatus FrameDecoder::finish() {
+FrameStatus FrameDecoderCore::finish() {
   const bool started = started_;
   const bool overflow = overflow_;
   const bool truncated = remaining_ != 0;

@@ -56,7 +56,7 @@ struct SimMachine::Board {
 
 SimMachine::SimMachine(const PlantParams& plant, const core::ControllerConfig& config,
                        uint32_t baud, uint64_t seed)
-    : defaults_(config), controller_(rx_, tx_, queue_storage_, config), plant_(plant), random_(seed), baud_(baud) {
+    : defaults_(config), controller_(rx_, tx_, controller_storage_, config), plant_(plant), random_(seed), baud_(baud) {
   controller_.set_code_done_observer(&SimMachine::on_code_done, this);
   reset(ResetCause::kSimulated);
 }

@@ -37,11 +37,22 @@ enum class FrameStatus : uint8_t {
   kBadCrc,
 };
 
-// Streaming decoder with a fixed buffer of kMaxFrameSize bytes; it can never write past it.
+// A frame's decoded bytes: FrameDecoder's buffer, the owner's (see FrameDecoderCore).
+struct FrameBuffer {
+  uint8_t bytes[kMaxFrameSize];
+};
+
+// Streaming decoder into a fixed buffer of kMaxFrameSize bytes; it can never write past it.
 // Garbage resynchronises at the next 0x00. The CRC is computed as the bytes come, so no call
 // costs more than a few hundred AVR cycles. Not for interrupt context: call from the main loop.
-class FrameDecoder {
+// FrameDecoderCore decodes into a buffer its owner keeps (the firmware's controller, initialized
+// at compile time, keeps it out of its initial image in flash); FrameDecoder has its own.
+class FrameDecoderCore {
  public:
+  explicit constexpr FrameDecoderCore(FrameBuffer& buffer) : buffer_(buffer.bytes) {}
+  FrameDecoderCore(const FrameDecoderCore&) = delete;
+  FrameDecoderCore& operator=(const FrameDecoderCore&) = delete;
+
   // Feeds one wire byte. A result other than kPending is reported once, at the delimiter; empty
   // frames (0x00 0x00) are ignored, so a sender may flush with a lone delimiter.
   FrameStatus push(uint8_t byte);
@@ -59,7 +70,7 @@ class FrameDecoder {
   FrameStatus finish();
   bool append(uint8_t byte);
 
-  uint8_t buffer_[kMaxFrameSize] = {};
+  uint8_t* buffer_;
   size_t size_ = 0;        // decoded bytes so far
   uint16_t crc_ = kCrc16Init;  // CRC of the decoded bytes but the last two (the CRC itself, if last)
   uint8_t code_ = 0;       // code byte of the current COBS block
@@ -67,6 +78,12 @@ class FrameDecoder {
   bool zero_pending_ = false;  // the block just ended implies a 0x00 if more data follows
   bool started_ = false;       // any byte since the last delimiter
   bool overflow_ = false;
+};
+
+// The decoder with a buffer of its own.
+class FrameDecoder : private FrameBuffer, public FrameDecoderCore {
+ public:
+  FrameDecoder() : FrameBuffer(), FrameDecoderCore(static_cast<FrameBuffer&>(*this)) {}
 };
 
 }  // namespace autoseal

@@ -507,7 +507,7 @@ DecodeResult decode_message(uint8_t type, const uint8_t* body, size_t body_size,
 }
 
 template <typename Message>
-DecodeResult decode_message(const FrameDecoder& frame, Message* out) {
+DecodeResult decode_message(const FrameDecoderCore& frame, Message* out) {
   return decode_message(frame.type(), frame.body(), frame.body_size(), out);
 }
 

@@ -25,10 +25,10 @@ mega2560::Board g_board;
 autoseal::core::ResetCarry g_reset_carry __attribute__((section(".noinit")));
 constexpr autoseal::core::ControllerConfig kConfig{};
 // Zero-initialized (.bss): not part of the controller's initial image in flash.
-autoseal::core::CodeQueueStorage g_queue_storage;
+autoseal::core::ControllerStorage g_controller_storage;
 // Initialized at compile time (constexpr constructor, rings at namespace scope): no start-up code.
 autoseal::core::Controller g_controller(mega2560::g_serial_rx, mega2560::g_serial_tx,
-                                        g_queue_storage, kConfig);
+                                        g_controller_storage, kConfig);
 
 // Little-endian; shifts by a constant, as a shift by a variable is a bit-by-bit loop on the AVR.
 __attribute__((noinline)) void probe_put(size_t at, uint32_t value, uint8_t bytes) {

@@ -61,8 +61,8 @@ struct StandInBoard {
 }  // namespace
 
 int main() {
-  static autoseal::core::CodeQueueStorage queue_storage;
-  static autoseal::core::Controller controller(g_rx, g_tx, queue_storage,
+  static autoseal::core::ControllerStorage storage;
+  static autoseal::core::Controller controller(g_rx, g_tx, storage,
                                                autoseal::core::ControllerConfig());
   StandInBoard board;
   autoseal::core::load_settings(board, controller);

@@ -68,7 +68,7 @@ class SimMachine {
   core::SerialRx rx_;
   core::SerialTx tx_;
   core::ControllerConfig defaults_;  // the image's: what a reset brings back before the EEPROM's
-  core::CodeQueueStorage queue_storage_{};
+  core::ControllerStorage controller_storage_{};
   core::Controller controller_;
   Plant plant_;
   std::mt19937_64 random_;

@@ -216,8 +216,17 @@ struct ResetState {
   FrameStatus frame_status_ = FrameStatus::kPending;
   bool status_pending_ = false;
   bool status_built_ = false;  // status_snapshot_ holds a STATUS, sent next pass
-  StatusMsg status_snapshot_ = {};
   LinkCounters link_ = {};
+};
+
+// The controller's buffers: the code queue's codes, the frame decoder's frame and the STATUS
+// snapshot. Apart from the controller, so that one initialized at compile time (the AVR image's,
+// whose initial image is stored in flash as .data) does not carry their ~450 zero bytes: the
+// board keeps this zero-initialized (.bss). It must outlive the controller; one per controller.
+struct ControllerStorage {
+  CodeQueueStorage queue;
+  FrameBuffer frame;
+  StatusMsg status;
 };
 
 class Controller : private ResetState {
@@ -225,10 +234,14 @@ class Controller : private ResetState {
   // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
   // no start-up code storing every member (~900 bytes of the AVR image).
   // `config` is the image's defaults: what the settings are when the EEPROM holds none.
-  // `queue_storage` holds the code queue's codes (code_queue.h); it must outlive the controller.
-  constexpr Controller(SerialRx& rx, SerialTx& tx, CodeQueueStorage& queue_storage,
+  constexpr Controller(SerialRx& rx, SerialTx& tx, ControllerStorage& storage,
                        const ControllerConfig& config)
-      : rx_(rx), tx_(tx), config_(config), queue_(queue_storage) {
+      : rx_(rx),
+        tx_(tx),
+        config_(config),
+        decoder_(storage.frame),
+        queue_(storage.queue),
+        status_snapshot_(storage.status) {
     derive_config();
   }
 
@@ -439,8 +452,9 @@ class Controller : private ResetState {
   // service() derives them before it handles another frame, so no command sees them half done.
   uint8_t units_step_ = kMachineUnitsSteps;
 
-  FrameDecoder decoder_;
+  FrameDecoderCore decoder_;
   CodeQueue queue_;
+  StatusMsg& status_snapshot_;  // ResetState's status_built_
   PathReference reference_;
   CodeDoneObserver observer_ = nullptr;
   void* observer_context_ = nullptr;
