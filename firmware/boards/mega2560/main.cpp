@@ -60,11 +60,20 @@ void record_code_done(void*, const CodeDone& done) {
   sealfw_probe[mega2560::kProbeWriteCount] = static_cast<uint8_t>(count + 1);
 }
 
+// The controller through a pointer the compiler cannot take for a constant: its members are then
+// reached at displacements from a pointer register (2-byte ldd/std) instead of at absolute
+// addresses (4-byte lds/sts), which makes the image smaller.
+autoseal::core::Controller& controller() {
+  autoseal::core::Controller* c = &g_controller;
+  asm("" : "+r"(c));
+  return *c;
+}
+
 }  // namespace
 
 // One function for the control period so the simavr harness can time it by its symbol (probe.h).
 extern "C" __attribute__((noinline, used)) bool sealfw_control_pass() {
-  return autoseal::core::run_control_tick(g_board, g_controller);
+  return autoseal::core::run_control_tick(g_board, controller());
 }
 
 int main() {
@@ -80,7 +89,7 @@ int main() {
     if (sealfw_control_pass()) {
       probe_put(mega2560::kProbeMissedTicks, g_board.missed_ticks(), 2);
     }
-    autoseal::core::run_protocol(g_board, g_controller);
+    autoseal::core::run_protocol(g_board, controller());
     g_board.show_state(g_controller.state(), g_controller.ticks());
   }
 }

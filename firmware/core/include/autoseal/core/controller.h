@@ -135,9 +135,6 @@ constexpr MachineUnits machine_units(const ControllerConfig& c) {
 // clears it in one loop (a store per field is ~600 bytes of the AVR image). What a reset keeps
 // is the Controller's own: the settings and their caches, the reset carry, the observer.
 struct ResetState {
-  AxisServo servo_x_;
-  AxisServo servo_y_;
-
   ControllerState state_ = ControllerState::kIdle;
   FaultCode fault_ = FaultCode::kNone;
   InternalFault internal_fault_ = InternalFault::kNone;
@@ -217,6 +214,11 @@ struct ResetState {
   bool status_pending_ = false;
   bool status_built_ = false;  // status_snapshot_ holds a STATUS, sent next pass
   LinkCounters link_ = {};
+
+  // The axis servos (their methods take their own `this`): after the fields the controller's
+  // code reaches directly, so that more of those lie within short displacements (AVR).
+  AxisServo servo_x_;
+  AxisServo servo_y_;
 };
 
 // The controller's buffers: the code queue's codes, the frame decoder's frame and the STATUS
