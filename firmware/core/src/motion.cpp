@@ -1,7 +1,7 @@
 // Motion control (motion.h): the path reference's speed profile along the queued codes and the
 // per-axis servo, in integer fixed point. The resets the controller calls from several places
-// are noinline: on the AVR an inlined copy of their 32-bit stores is ~100 bytes each. (step_delta,
-// segment_length_q8 and junction_speed_limit stay inline: out of line, PathReference::tick's
+// are noinline: on the AVR an inlined copy of their 32-bit stores is ~100 bytes each.
+// (segment_length_q8 and junction_speed_limit stay inline: out of line, PathReference::tick's
 // look-ahead loop made the worst control pass thousands of cycles longer.)
 // PathReference::tick is also noclone, so that it reaches its fields at small offsets from `this`
 // (2 bytes an access instead of 4).
@@ -42,7 +42,7 @@ static_assert(step_deltas_match(0), "kStepDeltas is direction_code.h's table's d
 
 }  // namespace
 
-StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
+__attribute__((noinline)) StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
 
 __attribute__((noinline)) uint32_t isqrt32(uint32_t value) {
   uint32_t root = 0;

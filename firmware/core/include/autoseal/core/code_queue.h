@@ -43,7 +43,7 @@ class CodeQueue {
 
   uint32_t done_index() const { return done_; }
   uint32_t next_index() const { return next_; }
-  uint16_t used() const { return static_cast<uint16_t>(next_ - done_); }
+  __attribute__((noinline)) uint16_t used() const { return static_cast<uint16_t>(next_ - done_); }
   uint16_t free_space() const { return static_cast<uint16_t>(kCapacity - used()); }
   bool empty() const { return next_ == done_; }
 

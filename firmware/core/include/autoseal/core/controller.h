@@ -417,7 +417,7 @@ class Controller : private ResetState {
   void debounce_buttons(uint8_t raw);
   FaultCode servo_fault(int32_t x, int32_t y);
   bool check_servo_limits(int32_t x, int32_t y);
-  bool nozzle_settled() const { return tick_ - nozzle_tick_ >= config_.nozzle_settle_ms; }
+  __attribute__((noinline)) bool nozzle_settled() const { return tick_ - nozzle_tick_ >= config_.nozzle_settle_ms; }
   void set_nozzle(bool down);
   ActuatorCommand output(bool valve) const;
   uint32_t soft_limit_end(uint32_t available_end);

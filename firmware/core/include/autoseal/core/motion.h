@@ -97,7 +97,7 @@ class AxisServo {
                  const ControllerConfig& config);
 
   int32_t error_q8() const { return error_q8_; }       // reference - measured, last update
-  int32_t velocity_q8() const { return velocity_q8_; }  // filtered measured velocity
+  __attribute__((noinline)) int32_t velocity_q8() const { return velocity_q8_; }  // filtered measured velocity
 
  private:
   int32_t last_counts_ = 0;
