@@ -178,12 +178,6 @@ void Controller::enter_fault(FaultCode fault, InternalFault internal, uint8_t de
   enter_state(ControllerState::kFault);
 }
 
-// Out of line: one copy for its many callers.
-__attribute__((noinline)) bool Controller::in_job() const {
-  return state_ == ControllerState::kRunning || state_ == ControllerState::kStopping ||
-         state_ == ControllerState::kHold;
-}
-
 __attribute__((noinline)) void Controller::set_nozzle(bool down) {
   if (nozzle_down_ != down) {
     nozzle_down_ = down;

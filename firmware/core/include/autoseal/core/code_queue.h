@@ -45,7 +45,7 @@ class CodeQueue {
   uint32_t next_index() const { return next_; }
   __attribute__((noinline)) uint16_t used() const { return static_cast<uint16_t>(next_ - done_); }
   uint16_t free_space() const { return static_cast<uint16_t>(kCapacity - used()); }
-  bool empty() const { return next_ == done_; }
+  __attribute__((noinline)) bool empty() const { return next_ == done_; }
 
   // Appends the code with index next_index(); false when full.
   bool push(DirectionCode code);

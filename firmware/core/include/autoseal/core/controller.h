@@ -387,7 +387,10 @@ class Controller : private ResetState {
   bool pause(HoldReason reason);
   bool resume();
   void abort(JobEnd how);
-  bool in_job() const;  // RUNNING, STOPPING or HOLD
+  bool in_job() const {
+    return state_ == ControllerState::kRunning || state_ == ControllerState::kStopping ||
+           state_ == ControllerState::kHold;
+  }
   bool in_travel() const {
     return state_ == ControllerState::kHoming || state_ == ControllerState::kMoving ||
            state_ == ControllerState::kJogging;

@@ -1,7 +1,7 @@
 // The integer helpers of the core's fixed-point math (Q8 = 1/256 count), each defined for its
 // whole input range: magnitudes saturate at INT32_MIN instead of overflowing, and division by a
 // power of two truncates toward zero for every int32_t. Main loop and host alike; no <avr/...>.
-// clamp32, abs32, magnitude_exceeds and div_pow2 are out of line (noinline): the core calls them all over,
+// min32, max32, clamp32, abs32, magnitude_exceeds and div_pow2 are out of line (noinline): the core calls them all over,
 // and on the AVR each inlined copy of their 32-bit compares is 20 to 40 bytes of flash; a call
 // costs a few cycles.
 #ifndef AUTOSEAL_CORE_FIXED_POINT_H
@@ -12,8 +12,8 @@
 namespace autoseal {
 namespace core {
 
-inline int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
-inline int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
+__attribute__((noinline)) inline int32_t min32(int32_t a, int32_t b) { return a < b ? a : b; }
+__attribute__((noinline)) inline int32_t max32(int32_t a, int32_t b) { return a > b ? a : b; }
 __attribute__((noinline)) inline int32_t clamp32(int32_t v, int32_t lo, int32_t hi) {
   return v < lo ? lo : (v > hi ? hi : v);
 }
