@@ -1,9 +1,9 @@
 // The integer helpers of the core's fixed-point math (Q8 = 1/256 count), each defined for its
 // whole input range: magnitudes saturate at INT32_MIN instead of overflowing, and division by a
 // power of two truncates toward zero for every int32_t. Main loop and host alike; no <avr/...>.
-// min32, max32, clamp32, abs32, magnitude_exceeds and div_pow2 are out of line (noinline): the core calls them all over,
-// and on the AVR each inlined copy of their 32-bit compares is 20 to 40 bytes of flash; a call
-// costs a few cycles.
+// min32, max32, clamp32, abs32, magnitude_exceeds and div_pow2 are out of line (noinline): the
+// core calls them all over, and on the AVR each inlined copy of their 32-bit compares is 20 to 40
+// bytes of flash; a call costs a few cycles.
 #ifndef AUTOSEAL_CORE_FIXED_POINT_H
 #define AUTOSEAL_CORE_FIXED_POINT_H
 
