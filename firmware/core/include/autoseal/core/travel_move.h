@@ -43,8 +43,12 @@ class TravelMove {
   // Q8 counts per tick: the servo's inputs (AxisServo::update).
   int32_t error_x_q8(int32_t measured) const { return error_q8(x_, x_major_, measured); }
   int32_t error_y_q8(int32_t measured) const { return error_q8(y_, !x_major_, measured); }
-  __attribute__((noinline)) int32_t velocity_x_q8() const { return x_major_ ? major_velocity() : minor_velocity(); }
-  int32_t velocity_y_q8() const { return x_major_ ? minor_velocity() : major_velocity(); }
+  __attribute__((noinline)) int32_t velocity_x_q8() const {
+    return x_major_ ? major_velocity() : minor_velocity();
+  }
+  __attribute__((noinline)) int32_t velocity_y_q8() const {
+    return x_major_ ? minor_velocity() : major_velocity();
+  }
 
  private:
   void update_position();
