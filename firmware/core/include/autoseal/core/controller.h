@@ -132,15 +132,41 @@ constexpr MachineUnits machine_units(const ControllerConfig& c) {
 }
 
 // The controller's state that a reset clears, every field's reset value zero, so that boot()
-// clears it in one loop (a store per field is ~600 bytes of the AVR image). What a reset keeps
+// clears it in one loop (a store per field is ~600 bytes of the AVR image). The AVR reaches the
+// first 64 bytes from the controller's `this` without pointer arithmetic: the order is the one
+// that gave the smallest image. What a reset keeps
 // is the Controller's own: the settings and their caches, the reset carry, the observer.
 struct ResetState {
+  // Safety.
+  uint32_t last_rx_tick_ = 0;
+  uint16_t stall_ticks_x_ = 0;
+  uint16_t stall_ticks_y_ = 0;
+  int32_t stall_counts_x_ = 0;
+  int32_t stall_counts_y_ = 0;
+  int16_t drive_x_ = 0;
+  int16_t drive_y_ = 0;
+
   ControllerState state_ = ControllerState::kIdle;
   FaultCode fault_ = FaultCode::kNone;
   InternalFault internal_fault_ = InternalFault::kNone;
   HoldReason hold_reason_ = HoldReason::kNone;
   uint32_t tick_ = 0;
   SensorSample sample_ = {0, 0, false, 0, 0, 0, 0, 0};
+
+  // Outputs and inputs.
+  bool nozzle_down_ = false;
+  uint32_t nozzle_tick_ = 0;     // when the nozzle output last changed
+  bool valve_open_ = false;
+  uint8_t limit_guard_ = 0;      // pressed switches a motion started away from (not armed)
+  uint8_t fault_detail_ = 0;
+  uint8_t buttons_ = 0;          // debounced
+  uint8_t buttons_raw_ = 0;
+  uint32_t buttons_change_tick_ = 0;
+
+  // Machine coordinates.
+  uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
+  int32_t zero_x_ = 0;      // encoder counts at machine zero
+  int32_t zero_y_ = 0;
 
   // Job.
   uint32_t end_index_ = 0;
@@ -159,11 +185,6 @@ struct ResetState {
   uint32_t limit_checked_index_ = 0;
   LatticePoint limit_checked_point_ = {0, 0};
 
-  // Machine coordinates.
-  uint8_t homed_axes_ = 0;  // kHomeX | kHomeY
-  int32_t zero_x_ = 0;      // encoder counts at machine zero
-  int32_t zero_y_ = 0;
-
   // Travel moves (HOMING, MOVING, JOGGING).
   TravelMove travel_;
   bool travel_stop_ = false;       // braking to rest; the move ends there
@@ -181,25 +202,6 @@ struct ResetState {
   uint8_t homing_phase_ = 0;
   uint8_t homing_released_ticks_ = 0;
   int32_t homing_zero_ = 0;   // the axis's machine zero once the slow approach tripped
-
-  // Outputs and inputs.
-  bool nozzle_down_ = false;
-  uint32_t nozzle_tick_ = 0;     // when the nozzle output last changed
-  bool valve_open_ = false;
-  uint8_t limit_guard_ = 0;      // pressed switches a motion started away from (not armed)
-  uint8_t fault_detail_ = 0;
-  uint8_t buttons_ = 0;          // debounced
-  uint8_t buttons_raw_ = 0;
-  uint32_t buttons_change_tick_ = 0;
-
-  // Safety.
-  uint32_t last_rx_tick_ = 0;
-  uint16_t stall_ticks_x_ = 0;
-  uint16_t stall_ticks_y_ = 0;
-  int32_t stall_counts_x_ = 0;
-  int32_t stall_counts_y_ = 0;
-  int16_t drive_x_ = 0;
-  int16_t drive_y_ = 0;
 
   // Protocol.
   uint8_t tx_seq_ = 0;
