@@ -11,7 +11,7 @@ namespace core {
 namespace {
 
 // a - b modulo 2^32 (encoder counts wrap), clamped to the longest move.
-int32_t clamped_difference(int32_t a, int32_t b) {
+__attribute__((noinline)) int32_t clamped_difference(int32_t a, int32_t b) {
   const int32_t d = static_cast<int32_t>(static_cast<uint32_t>(a) - static_cast<uint32_t>(b));
   return clamp32(d, -TravelMove::kMaxLengthCounts, TravelMove::kMaxLengthCounts);
 }
