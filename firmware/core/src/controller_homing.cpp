@@ -27,6 +27,12 @@ enum HomingPhase : uint8_t {
 // A switch reads released only after this many ticks in a row (its contact bounces).
 constexpr uint8_t kReleaseTicks = 10;
 
+static_assert(static_cast<uint8_t>(HomingFailure::kXNotFound) == 1 &&
+                  static_cast<uint8_t>(HomingFailure::kXStuck) == 2 &&
+                  static_cast<uint8_t>(HomingFailure::kYNotFound) == 3 &&
+                  static_cast<uint8_t>(HomingFailure::kYStuck) == 4,
+              "homing_failed() computes the failure from the axis");
+
 }  // namespace
 
 bool Controller::execute_home(const HomeMsg& m, NakReason* reason) {
@@ -59,10 +65,9 @@ void Controller::begin_homing_axis() {
 }
 
 void Controller::homing_failed(bool stuck) {
-  const HomingFailure failure =
-      homing_axis_ == 0 ? (stuck ? HomingFailure::kXStuck : HomingFailure::kXNotFound)
-                        : (stuck ? HomingFailure::kYStuck : HomingFailure::kYNotFound);
-  enter_fault(FaultCode::kHomingFailed, InternalFault::kNone, static_cast<uint8_t>(failure));
+  // X not found, X stuck, Y not found, Y stuck: 1 + 2 * axis + stuck (static_asserts above).
+  const uint8_t failure = static_cast<uint8_t>(1 + 2 * homing_axis_ + (stuck ? 1 : 0));
+  enter_fault(FaultCode::kHomingFailed, InternalFault::kNone, failure);
 }
 
 void Controller::homing_tick() {
@@ -149,14 +154,11 @@ void Controller::homing_tick() {
         homing_failed(true);
         return;
       }
-      if (homing_axis_ == 0) {
-        zero_x_ = homing_zero_;
-        homed_axes_ = static_cast<uint8_t>(homed_axes_ | kHomeX);
-        homing_axes_ = static_cast<uint8_t>(homing_axes_ & ~kHomeX);
-      } else {
-        zero_y_ = homing_zero_;
-        homed_axes_ = static_cast<uint8_t>(homed_axes_ | kHomeY);
-        homing_axes_ = static_cast<uint8_t>(homing_axes_ & ~kHomeY);
+      {
+        const uint8_t axis_bit = homing_axis_ == 0 ? kHomeX : kHomeY;
+        *(homing_axis_ == 0 ? &zero_x_ : &zero_y_) = homing_zero_;
+        homed_axes_ = static_cast<uint8_t>(homed_axes_ | axis_bit);
+        homing_axes_ = static_cast<uint8_t>(homing_axes_ & ~axis_bit);
       }
       status_pending_ = true;
       if (homing_axes_ != 0) {

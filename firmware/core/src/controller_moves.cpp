@@ -35,12 +35,7 @@ void Controller::begin_travel(ControllerState state) {
   if (!in_travel()) {
     // From rest: the reference starts where the carriage is.
     travel_.hold(sample_.encoder_x, sample_.encoder_y);
-    servo_x_.reset(sample_.encoder_x);
-    servo_y_.reset(sample_.encoder_y);
-    stall_ticks_x_ = 0;
-    stall_ticks_y_ = 0;
-    stall_counts_x_ = sample_.encoder_x;
-    stall_counts_y_ = sample_.encoder_y;
+    reset_servos(sample_.encoder_x, sample_.encoder_y);
     limit_guard_ = sample_.switches;  // a motion away from a pressed switch (check_limits)
   }
   travel_stop_ = false;

@@ -146,6 +146,16 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
   return *ticks >= stall_limit_ticks_;
 }
 
+// Both servos and their stall watch from rest at (x, y), in the frame the caller's positions use.
+__attribute__((noinline)) void Controller::reset_servos(int32_t x, int32_t y) {
+  servo_x_.reset(x);
+  servo_y_.reset(y);
+  stall_ticks_x_ = 0;
+  stall_ticks_y_ = 0;
+  stall_counts_x_ = x;
+  stall_counts_y_ = y;
+}
+
 // Following error and stall of both servos: the fault one of them trips, or kNone.
 FaultCode Controller::servo_fault(int32_t x, int32_t y) {
   const int32_t limit_q8 = config_.following_error_limit_counts * 256;

@@ -133,15 +133,10 @@ bool Controller::start_job(const StartMsg& start, NakReason* reason) {
   limit_checked_index_ = start.first_index;
   limit_checked_point_ = job_start_;
   soft_limit_index_ = UINT32_MAX;
-  servo_x_.reset(measured_x());
-  servo_y_.reset(measured_y());
+  reset_servos(measured_x(), measured_y());
   done_position_ = {0, 0};
   underruns_ = 0;
   in_underrun_ = false;
-  stall_ticks_x_ = 0;
-  stall_ticks_y_ = 0;
-  stall_counts_x_ = measured_x();
-  stall_counts_y_ = measured_y();
   hold_reason_ = HoldReason::kNone;
   job_end_ = JobEnd::kNone;
   save_carry();

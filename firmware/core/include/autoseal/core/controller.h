@@ -421,6 +421,7 @@ class Controller : private ResetState {
   void check_limits(const SensorSample& in);
   void debounce_buttons(uint8_t raw);
   FaultCode servo_fault(int32_t x, int32_t y);
+  void reset_servos(int32_t x, int32_t y);
   bool check_servo_limits(int32_t x, int32_t y);
   __attribute__((noinline)) bool nozzle_settled() const { return tick_ - nozzle_tick_ >= config_.nozzle_settle_ms; }
   void set_nozzle(bool down);
