@@ -103,6 +103,65 @@ TEST(MachineSession, WhileHomingAHostFrameGoesAtLeastEvery100ms) {
   for (size_t i = 1; i < sent.size(); ++i) EXPECT_LE(sent[i] - sent[i - 1], 100) << "at " << sent[i];
 }
 
+// A lossy line: two STATUS answers in three lost. The GET_STATUS waiting for its answer goes
+// again within 100 ms of the last frame (its retry at the RTO would be 250 ms later: at --speed 2
+// in sealsim that is the image's whole 500 ms watchdog), with its seq.
+TEST(MachineSession, WhileHomingWithStatusAnswersLostAHostFrameStillGoesEvery100ms) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, false));
+  b.session.enqueue(MachineOp::home(), at_ms(30));
+  b.answer(b.ack(MessageType::kHome, ControllerState::kHoming), 31);
+  std::vector<int64_t> sent;
+  size_t polls = 0;
+  size_t repeats = 0;
+  uint8_t last_seq = 0;
+  while (true) {
+    const TimePoint t = b.session.next_deadline();
+    if (t > at_ms(5000)) break;
+    const size_t n = b.wire.frames.size();
+    b.session.service(t);
+    for (size_t i = n; i < b.wire.frames.size(); ++i) {
+      const auto f = b.wire.frames[i];
+      sent.push_back(ms_of(t));
+      ASSERT_EQ(f.type, MessageType::kGetStatus);
+      if (polls > 0 && f.seq == last_seq) ++repeats;
+      last_seq = f.seq;
+      if (++polls % 3 == 0) b.answer(machine_status(ControllerState::kHoming, false), ms_of(t));
+    }
+  }
+  ASSERT_FALSE(b.session.finished()) << b.session.outcome().message;
+  ASSERT_GT(sent.size(), 45u);
+  EXPECT_GT(repeats, sent.size() / 2) << "a lost answer's GET_STATUS goes again with its seq";
+  EXPECT_LE(sent.front() - 31, 100);
+  for (size_t i = 1; i < sent.size(); ++i) EXPECT_LE(sent[i] - sent[i - 1], 100) << "at " << sent[i];
+}
+
+// HOME accepted (the controller homes) but its ACK lost: HOME goes again with its seq (a repeat
+// the controller only ACKs again) at least every 100 ms until the ACK arrives.
+TEST(MachineSession, AHomeWhoseAckIsLostIsSentAgainWithin100ms) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, false));
+  b.session.enqueue(MachineOp::home(), at_ms(30));
+  const uint8_t seq = b.last(MessageType::kHome).seq;
+  std::vector<int64_t> sent{30};
+  while (b.session.next_deadline() <= at_ms(1000)) {
+    const TimePoint t = b.session.next_deadline();
+    const size_t n = b.wire.frames.size();
+    b.session.service(t);
+    for (size_t i = n; i < b.wire.frames.size(); ++i) {
+      EXPECT_EQ(b.wire.frames[i].type, MessageType::kHome);
+      EXPECT_EQ(b.wire.frames[i].seq, seq);
+      sent.push_back(ms_of(t));
+    }
+  }
+  ASSERT_GE(sent.size(), 10u);
+  for (size_t i = 1; i < sent.size(); ++i) EXPECT_LE(sent[i] - sent[i - 1], 100) << "at " << sent[i];
+  b.answer(b.ack(MessageType::kHome, ControllerState::kHoming), 1001);
+  b.run_answering(1500, machine_status(ControllerState::kIdle, true));
+  EXPECT_TRUE(b.session.idle());
+  EXPECT_TRUE(b.notices.saw("homed"));
+}
+
 TEST(MachineSession, HomingFailedIsAFaultNamingTheAxisWithExit4) {
   MachineBench b;
   b.connect(machine_status(ControllerState::kIdle, false));

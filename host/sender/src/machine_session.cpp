@@ -285,6 +285,26 @@ void MachineSession::service(TimePoint now) {
   if ((phase_ == MachinePhase::kWatching || phase_ == MachinePhase::kReady) && now >= next_poll_) {
     poll(now);
   }
+  if (keeps_link_alive() && now >= keepalive_due()) {
+    // Nothing went out for poll_interval: a command still waiting for its answer (a GET_STATUS
+    // whose STATUS was lost, a HOME whose ACK was lost) goes again now with its seq, sooner than
+    // its retry at the RTO, so the controller's link watchdog hears the host at the poll rate
+    // however many answers the line loses.
+    if (commands_.active()) {
+      commands_.retransmit(now);
+    } else if (phase_ == MachinePhase::kWatching || phase_ == MachinePhase::kReady) {
+      poll(now);
+    }
+  }
+}
+
+bool MachineSession::keeps_link_alive() const {
+  return phase_ == MachinePhase::kReady || phase_ == MachinePhase::kCommanding ||
+         phase_ == MachinePhase::kWatching || phase_ == MachinePhase::kAborting;
+}
+
+TimePoint MachineSession::keepalive_due() const {
+  return link_.last_tx() + options_.timing.poll_interval;
 }
 
 void MachineSession::poll(TimePoint now) {
@@ -306,6 +326,10 @@ TimePoint MachineSession::next_deadline() const {
   TimePoint t = commands_.next_deadline();
   if (phase_ == MachinePhase::kWatching || phase_ == MachinePhase::kReady) t = std::min(t, next_poll_);
   if (jog_active_ && phase_ == MachinePhase::kReady) t = std::min(t, next_refresh_);
+  if (keeps_link_alive() && (commands_.active() || phase_ == MachinePhase::kWatching ||
+                             phase_ == MachinePhase::kReady)) {
+    t = std::min(t, keepalive_due());
+  }
   return t;
 }
 

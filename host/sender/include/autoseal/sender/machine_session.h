@@ -5,10 +5,12 @@
 // MOVE_TO (through MOVING to IDLE), JOG (relative: to IDLE; continuous: refreshed every
 // jog_refresh, well inside the controller's 200 ms dead-man, until stopped), GET/SET/SAVE of
 // settings (SETTING matched by request_seq; a save waits until kFlagSettingsSaving clears). Every
-// command goes through the CommandChannel (retries with the same seq, a window, reissues). While
-// anything moves it asks for STATUS every poll_interval, which is also the heartbeat the
-// controller's link timeout needs. request_abort() sends ABORT and waits for motors off. Refusals
-// (NAK) and faults end the session with a named error (exit 4).
+// command goes through the CommandChannel (retries with the same seq, a window, reissues). Once
+// connected it asks for STATUS every poll_interval, and never lets poll_interval pass without a
+// frame: a command still unanswered then (its answer lost) is sent again with its seq at once,
+// not only at its RTO. That is the heartbeat the controller's link timeout needs while anything
+// moves. request_abort() sends ABORT and waits for motors off. Refusals (NAK) and faults end the
+// session with a named error (exit 4).
 #ifndef AUTOSEAL_SENDER_MACHINE_SESSION_H
 #define AUTOSEAL_SENDER_MACHINE_SESSION_H
 
@@ -151,6 +153,9 @@ class MachineSession {
   void op_done(TimePoint now);
   void watch_status(const StatusMsg& status, TimePoint now);
   void poll(TimePoint now);
+  // Connected (not connecting): the host sends a frame at least every poll_interval.
+  bool keeps_link_alive() const;
+  TimePoint keepalive_due() const;
   void refuse(const NakMsg& nak, MessageType type, TimePoint now);
   void fail(ExitCode code, const std::string& message);
   void fault_ending(const StatusMsg& status, const std::string& during);
