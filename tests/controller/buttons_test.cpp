@@ -93,6 +93,7 @@ TEST(Buttons, AbortStopsAHomingAndAMove) {
   EXPECT_EQ(rig.state(), ControllerState::kIdle);
   EXPECT_EQ(rig.machine.last_command().drive_x, 0);
   EXPECT_EQ(rig.controller().job_end(), JobEnd::kNone) << "no job ended";
+  EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kNone) << "not a link loss";
 }
 
 }  // namespace

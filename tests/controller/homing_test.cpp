@@ -174,6 +174,7 @@ TEST(Homing, AbortAndLinkLossStopItNotHomed) {
     EXPECT_EQ(rig.state(), ControllerState::kIdle);
     EXPECT_EQ(rig.machine.last_command().drive_y, 0);
     EXPECT_FALSE(rig.controller().homed());
+    EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kNone) << "not a link loss";
   }
   {
     Rig rig(config, machine_plant(config, 200.0, 200.0));
@@ -185,6 +186,11 @@ TEST(Homing, AbortAndLinkLossStopItNotHomed) {
     EXPECT_EQ(rig.state(), ControllerState::kIdle);
     EXPECT_FALSE(rig.controller().homed());
     EXPECT_NEAR(rig.machine.plant().velocity_mm_s(sim::Axis::kY), 0.0, 0.5);
+    // The host may home again after this stop (and only after this one): STATUS says why.
+    EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kLinkLost);
+    rig.send(HomeMsg{kHomeX | kHomeY});
+    EXPECT_EQ(rig.state(), ControllerState::kHoming);
+    EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kNone) << "a new motion clears it";
   }
 }
 

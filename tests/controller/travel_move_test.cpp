@@ -181,6 +181,10 @@ TEST(MoveTo, LinkLossBrakesToRestAndIdle) {
   EXPECT_EQ(rig.state(), ControllerState::kIdle);
   EXPECT_NEAR(rig.machine.plant().velocity_mm_s(sim::Axis::kX), 0.0, 0.5);
   EXPECT_TRUE(rig.controller().homed()) << "a brake to rest keeps the position";
+  EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kLinkLost) << "STATUS says why";
+  rig.send(AbortMsg{});
+  EXPECT_EQ(rig.controller().status().hold_reason, HoldReason::kNone)
+      << "after an ABORT (or the abort button) the host must not move on";
 }
 
 TEST(Start, RefusedUnhomedOutsideTheTravelAndAwayFromTheStart) {

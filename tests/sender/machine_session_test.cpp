@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "machine_fixture.h"
 
 namespace autoseal::sender {
@@ -22,6 +24,13 @@ using std::chrono::milliseconds;
 
 bool contains(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
+}
+
+// Commands of `type` sent, each seq once (a retry keeps its seq).
+size_t commands_sent(const MachineBench& b, MessageType type) {
+  std::set<uint8_t> seqs;
+  for (const auto& f : b.wire.of(type)) seqs.insert(f.seq);
+  return seqs.size();
 }
 
 int64_t ms_of(TimePoint t) {
@@ -176,6 +185,7 @@ TEST(MachineSession, HomingFailedIsAFaultNamingTheAxisWithExit4) {
   EXPECT_TRUE(o.motors_off_confirmed);
   EXPECT_TRUE(contains(o.message, homing_failure_name(HomingFailure::kXNotFound))) << o.message;
   EXPECT_TRUE(contains(o.message, "HOME")) << o.message;
+  EXPECT_EQ(commands_sent(b, MessageType::kHome), 1u) << "a fault is never retried";
 }
 
 TEST(MachineSession, HomingThatEndsIdleButNotHomedIsAnError) {
@@ -187,6 +197,7 @@ TEST(MachineSession, HomingThatEndsIdleButNotHomedIsAnError) {
   ASSERT_TRUE(b.session.finished());
   EXPECT_EQ(b.session.outcome().code, ExitCode::kControllerFault);
   EXPECT_TRUE(contains(b.session.outcome().message, "not homed"));
+  EXPECT_EQ(commands_sent(b, MessageType::kHome), 1u) << "the abort button's stop is never retried";
 }
 
 TEST(MachineSession, MoveToLandsWhenIdleAtTheTarget) {
@@ -215,6 +226,70 @@ TEST(MachineSession, AMoveThatStopsShortOfItsTargetIsAnError) {
   ASSERT_TRUE(b.session.finished());
   EXPECT_EQ(b.session.outcome().code, ExitCode::kControllerFault);
   EXPECT_TRUE(contains(b.session.outcome().message, "stopped short")) << b.session.outcome().message;
+  EXPECT_TRUE(contains(b.session.outcome().message, "abort button")) << b.session.outcome().message;
+  EXPECT_EQ(commands_sent(b, MessageType::kMoveTo), 1u) << "a stop that was not the link's: no retry";
+}
+
+StatusMsg link_stopped(bool homed, int32_t x = 0, int32_t y = 0) {
+  StatusMsg s = machine_status(ControllerState::kIdle, homed, x, y);
+  s.hold_reason = HoldReason::kLinkLost;
+  return s;
+}
+
+// The controller's link watchdog braked the homing (IDLE, not homed, hold_reason link lost): the
+// line lost the host's frames, so HOME goes again with a fresh seq, and the homing completes.
+TEST(MachineSession, AHomingTheLinkWatchdogStoppedIsHomedAgain) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, false));
+  b.session.enqueue(MachineOp::home(), at_ms(30));
+  const uint8_t first = b.last(MessageType::kHome).seq;
+  b.answer(b.ack(MessageType::kHome, ControllerState::kHoming), 35);
+  b.run_answering(500, machine_status(ControllerState::kHoming, false));
+  b.run_answering(600, link_stopped(false));
+  ASSERT_FALSE(b.session.finished()) << b.session.outcome().message;
+  ASSERT_EQ(commands_sent(b, MessageType::kHome), 2u);
+  EXPECT_NE(b.last(MessageType::kHome).seq, first) << "a new command, not a repeat";
+  EXPECT_TRUE(b.notices.saw("link_stop"));
+  b.answer(b.ack(MessageType::kHome, ControllerState::kHoming), 610);
+  b.run_answering(1000, machine_status(ControllerState::kHoming, false));
+  b.run_answering(1200, machine_status(ControllerState::kIdle, true));
+  EXPECT_TRUE(b.session.idle());
+  EXPECT_TRUE(b.notices.saw("homed"));
+  EXPECT_EQ(commands_sent(b, MessageType::kHome), 2u);
+}
+
+TEST(MachineSession, ATravelMoveTheLinkWatchdogStoppedShortGoesOnToItsTarget) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, true));
+  b.session.enqueue(MachineOp::move_to(48000, 0, 0), at_ms(30));
+  b.answer(b.ack(MessageType::kMoveTo, ControllerState::kMoving), 35);
+  b.run_answering(300, link_stopped(true, 20000, 0));
+  ASSERT_FALSE(b.session.finished()) << b.session.outcome().message;
+  ASSERT_EQ(commands_sent(b, MessageType::kMoveTo), 2u);
+  EXPECT_EQ(b.last(MessageType::kMoveTo).body, b.wire.of(MessageType::kMoveTo)[0].body)
+      << "the same target";
+  b.answer(b.ack(MessageType::kMoveTo, ControllerState::kMoving), 310);
+  b.run_answering(800, machine_status(ControllerState::kIdle, true, 48000, 0));
+  EXPECT_TRUE(b.session.idle());
+  EXPECT_EQ(b.session.outcome().code, ExitCode::kDone);
+}
+
+// A line that keeps losing frames: after kMaxLinkStopRetries retries the session ends as a lost
+// link (exit 5), not a controller fault.
+TEST(MachineSession, AMoveTheLinkWatchdogKeepsStoppingEndsAsALostLink) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, false));
+  b.session.enqueue(MachineOp::home(), at_ms(30));
+  int64_t t = 30;
+  for (int i = 0; i <= MachineSession::kMaxLinkStopRetries && !b.session.finished(); ++i) {
+    b.answer(b.ack(MessageType::kHome, ControllerState::kHoming), t + 5);
+    b.run_answering(t + 300, link_stopped(false));
+    t += 400;
+  }
+  ASSERT_TRUE(b.session.finished());
+  EXPECT_EQ(b.session.outcome().code, ExitCode::kLinkLost);
+  EXPECT_TRUE(contains(b.session.outcome().message, "link watchdog")) << b.session.outcome().message;
+  EXPECT_EQ(commands_sent(b, MessageType::kHome), 1u + MachineSession::kMaxLinkStopRetries);
 }
 
 struct RefusalCase {

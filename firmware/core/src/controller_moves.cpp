@@ -45,6 +45,7 @@ void Controller::begin_travel(ControllerState state) {
   }
   travel_stop_ = false;
   travel_link_lost_ = false;
+  hold_reason_ = HoldReason::kNone;
   jog_pending_ = false;
   arrived_ticks_ = 0;
   enter_state(state);
@@ -168,8 +169,11 @@ void Controller::start_travel_axis(uint8_t axis, int32_t target, int32_t speed_q
 ActuatorCommand Controller::run_travel() {
   if (!travel_stop_ && tick_ - last_rx_tick_ >= link_timeout_ticks_) {
     // The host is gone: brake to rest, then IDLE (a homing is abandoned, its axes not homed).
+    // STATUS says why (hold_reason "link lost" until the next motion or ABORT), so the host can
+    // tell this stop, which it may retry, from the abort button's, which it must not.
     travel_stop_ = true;
     travel_link_lost_ = true;
+    hold_reason_ = HoldReason::kLinkLost;
     jog_pending_ = false;
   }
   if (state_ == ControllerState::kJogging && jog_continuous_ && !travel_stop_ &&

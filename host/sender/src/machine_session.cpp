@@ -364,6 +364,7 @@ void MachineSession::start_next(TimePoint now) {
   }
   op_ = queue_.front();
   queue_.pop_front();
+  link_stop_retries_ = 0;
   issue_op(now);
 }
 
@@ -477,10 +478,12 @@ void MachineSession::watch_status(const StatusMsg& status, TimePoint now) {
         if (homed) {
           notice(Severity::kInfo, "homed", "homed: machine zero set");
           op_done(now);
+        } else if (status.hold_reason == HoldReason::kLinkLost) {
+          retry_after_link_stop(now);
         } else {
           fail(ExitCode::kControllerFault,
                "homing ended without setting machine zero: the controller is IDLE and not homed "
-               "(its link timeout, or the board's abort button, stopped it)");
+               "(the board's abort button, or an ABORT, stopped it)");
         }
       } else {
         fail(ExitCode::kControllerFault,
@@ -496,9 +499,13 @@ void MachineSession::watch_status(const StatusMsg& status, TimePoint now) {
         const int64_t ex = static_cast<int64_t>(status.machine_x_counts) - op.x_counts;
         const int64_t ey = static_cast<int64_t>(status.machine_y_counts) - op.y_counts;
         if (std::llabs(ex) > near || std::llabs(ey) > near) {
+          if (status.hold_reason == HoldReason::kLinkLost) {
+            retry_after_link_stop(now);
+            return;
+          }
           fail(ExitCode::kControllerFault,
-               format("the travel move stopped short at %s (target %s): its link timeout or the "
-                      "board's abort button stopped it",
+               format("the travel move stopped short at %s (target %s): the board's abort button "
+                      "(or an ABORT) stopped it",
                       g ? mm_text({g->mm_of_counts(status.machine_x_counts),
                                    g->mm_of_counts(status.machine_y_counts)}).c_str() : "?",
                       g ? mm_text({g->mm_of_counts(op.x_counts), g->mm_of_counts(op.y_counts)}).c_str()
@@ -532,6 +539,29 @@ void MachineSession::watch_status(const StatusMsg& status, TimePoint now) {
     default:
       return;
   }
+}
+
+// The controller's link watchdog braked the move to rest (STATUS: IDLE, hold_reason link lost):
+// the line lost the host's frames for link_timeout_ms, nothing else went wrong, so the same move
+// goes again with a fresh seq, up to kMaxLinkStopRetries times. A stop by the abort button or an
+// ABORT (hold_reason none) or a fault (FAULT) is never retried.
+void MachineSession::retry_after_link_stop(TimePoint now) {
+  const bool homing = op_->kind == Kind::kHome;
+  if (link_stop_retries_ >= kMaxLinkStopRetries) {
+    fail(ExitCode::kLinkLost,
+         format("link lost: the controller's link watchdog stopped %s %d times (it heard no valid "
+                "frame for its link timeout); the line loses too many frames: check the cable, the "
+                "port and the baud rate",
+                homing ? "homing" : "the travel move", link_stop_retries_ + 1));
+    return;
+  }
+  ++link_stop_retries_;
+  notice(Severity::kWarning, "link_stop",
+         format("the controller's link watchdog stopped %s (frames lost on the line); %s again "
+                "(retry %d of %d)",
+                homing ? "homing" : "the travel move", homing ? "homing" : "moving",
+                link_stop_retries_, kMaxLinkStopRetries));
+  issue_op(now);
 }
 
 void MachineSession::fault_ending(const StatusMsg& status, const std::string& during) {

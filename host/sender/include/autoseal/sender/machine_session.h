@@ -9,8 +9,10 @@
 // connected it asks for STATUS every poll_interval, and never lets poll_interval pass without a
 // frame: a command still unanswered then (its answer lost) is sent again with its seq at once,
 // not only at its RTO. That is the heartbeat the controller's link timeout needs while anything
-// moves. request_abort() sends ABORT and waits for motors off. Refusals (NAK) and faults end the
-// session with a named error (exit 4).
+// moves. A HOME or MOVE_TO that the controller's link watchdog stopped (STATUS: IDLE with
+// hold_reason link lost) goes again, up to kMaxLinkStopRetries times (then exit 5); one that the
+// abort button or an ABORT stopped never does. request_abort() sends ABORT and waits for motors
+// off. Refusals (NAK) and faults end the session with a named error (exit 4).
 #ifndef AUTOSEAL_SENDER_MACHINE_SESSION_H
 #define AUTOSEAL_SENDER_MACHINE_SESSION_H
 
@@ -108,6 +110,9 @@ struct MachineOutcome {
 
 class MachineSession {
  public:
+  // A HOME or MOVE_TO that the controller's link watchdog stopped is sent again this many times.
+  static constexpr int kMaxLinkStopRetries = 3;
+
   MachineSession(const MachineOptions& options, LinkWriter& writer, SessionObserver& observer);
 
   void begin(TimePoint now);
@@ -157,6 +162,7 @@ class MachineSession {
   bool keeps_link_alive() const;
   TimePoint keepalive_due() const;
   void refuse(const NakMsg& nak, MessageType type, TimePoint now);
+  void retry_after_link_stop(TimePoint now);
   void fail(ExitCode code, const std::string& message);
   void fault_ending(const StatusMsg& status, const std::string& during);
   void finish(ExitCode code, const std::string& message);
@@ -191,6 +197,7 @@ class MachineSession {
   TimePoint next_refresh_{};
   int abort_requests_ = 0;
   int abort_reissues_ = 0;
+  int link_stop_retries_ = 0;  // of the running operation
   MachineOutcome outcome_;
 };
 
