@@ -171,6 +171,17 @@ TEST(MachineSession, AHomeWhoseAckIsLostIsSentAgainWithin100ms) {
   EXPECT_TRUE(b.notices.saw("homed"));
 }
 
+// Nothing moves while a settings command waits, and a SAVE_SETTINGS again starts the EEPROM
+// write over: its retries stay at the RTO (250 ms here), not the 100 ms keepalive.
+TEST(MachineSession, AnUnansweredSaveIsRetriedAtTheRtoNotEvery100ms) {
+  MachineBench b;
+  b.connect(machine_status(ControllerState::kIdle, true));
+  b.session.enqueue(MachineOp::save_settings(), at_ms(30));
+  while (b.session.next_deadline() <= at_ms(1000)) b.session.service(b.session.next_deadline());
+  EXPECT_GE(b.wire.count(MessageType::kSaveSettings), 3u);
+  EXPECT_LE(b.wire.count(MessageType::kSaveSettings), 4u);
+}
+
 TEST(MachineSession, HomingFailedIsAFaultNamingTheAxisWithExit4) {
   MachineBench b;
   b.connect(machine_status(ControllerState::kIdle, false));

@@ -298,9 +298,19 @@ void MachineSession::service(TimePoint now) {
   }
 }
 
+// Not while a settings command waits (nothing moves in IDLE, and a SAVE_SETTINGS sent again
+// starts its EEPROM write over): that one keeps its retries at the RTO.
 bool MachineSession::keeps_link_alive() const {
-  return phase_ == MachinePhase::kReady || phase_ == MachinePhase::kCommanding ||
-         phase_ == MachinePhase::kWatching || phase_ == MachinePhase::kAborting;
+  switch (phase_) {
+    case MachinePhase::kReady:
+    case MachinePhase::kWatching:
+    case MachinePhase::kAborting:
+      return true;
+    case MachinePhase::kCommanding:
+      return op_ && (is_motion(op_->kind) || op_->kind == Kind::kAbortJob);
+    default:
+      return false;
+  }
 }
 
 TimePoint MachineSession::keepalive_due() const {

@@ -6,10 +6,10 @@
 // jog_refresh, well inside the controller's 200 ms dead-man, until stopped), GET/SET/SAVE of
 // settings (SETTING matched by request_seq; a save waits until kFlagSettingsSaving clears). Every
 // command goes through the CommandChannel (retries with the same seq, a window, reissues). Once
-// connected it asks for STATUS every poll_interval, and never lets poll_interval pass without a
-// frame: a command still unanswered then (its answer lost) is sent again with its seq at once,
-// not only at its RTO. That is the heartbeat the controller's link timeout needs while anything
-// moves. A HOME or MOVE_TO that the controller's link watchdog stopped (STATUS: IDLE with
+// connected it asks for STATUS every poll_interval, and (but while a settings command waits)
+// never lets poll_interval pass without a frame: a command still unanswered then (its answer
+// lost) is sent again with its seq at once, not only at its RTO. That is the heartbeat the
+// controller's link timeout needs while anything moves. A HOME or MOVE_TO that the controller's link watchdog stopped (STATUS: IDLE with
 // hold_reason link lost) goes again, up to kMaxLinkStopRetries times (then exit 5); one that the
 // abort button or an ABORT stopped never does. request_abort() sends ABORT and waits for motors
 // off. Refusals (NAK) and faults end the session with a named error (exit 4).
@@ -158,7 +158,8 @@ class MachineSession {
   void op_done(TimePoint now);
   void watch_status(const StatusMsg& status, TimePoint now);
   void poll(TimePoint now);
-  // Connected (not connecting): the host sends a frame at least every poll_interval.
+  // Connected and not waiting for a settings command's answer: the host sends a frame at least
+  // every poll_interval.
   bool keeps_link_alive() const;
   TimePoint keepalive_due() const;
   void refuse(const NakMsg& nak, MessageType type, TimePoint now);
