@@ -121,6 +121,29 @@ TEST(OperatorButtons, StartCarriesTheJobsStartPoint) {
   EXPECT_EQ(b.session.phase(), Phase::kStreaming);
 }
 
+// The STATUS before START says IDLE with hold_reason "link lost" (a travel move its link
+// watchdog stopped earlier). That is not the job's hold: when the board's feed hold then comes
+// and the first the host hears of it is an ACK saying HOLD, it asks for STATUS, never RESUMEs.
+TEST(OperatorButtons, ALinkLostLeftInIdleByATravelMoveIsNotTakenForTheJobsHold) {
+  JobBench b;
+  b.session.begin(at_ms(0));
+  b.answer(testing::machine_hello(), 10);
+  b.answer(b.status(ControllerState::kIdle, HoldReason::kLinkLost), 20);
+  const testing::WrittenFrame start = b.wire.frames.back();
+  ASSERT_EQ(start.type, MessageType::kStart);
+  const size_t n = b.wire.frames.size();
+  b.answer(ack_of(start.seq, ControllerState::kRunning, 0, 0, 512), 25);
+  ASSERT_EQ(b.session.phase(), Phase::kStreaming);
+  // The feed hold at once: the first ACKs of the job say HOLD, its STATUS was lost.
+  b.state = ControllerState::kHold;
+  b.hold = HoldReason::kOperator;
+  b.answer_new(n, 26);
+  b.run_until(3000);
+  EXPECT_FALSE(b.session.finished());
+  EXPECT_EQ(b.wire.count(MessageType::kResume), 0u) << "the operator resumes a feed hold";
+  EXPECT_TRUE(b.notices.saw("operator_hold"));
+}
+
 TEST(OperatorButtons, AFeedHoldOnTheBoardIsFollowedAndNeverResumedFromHere) {
   JobBench b;
   b.start();

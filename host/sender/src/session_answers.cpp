@@ -123,7 +123,12 @@ void StreamSession::on_status_msg(const StatusMsg& status, TimePoint now) {
   last_status_ = status;
   observer_.on_status(status);
   state_ = status.state;
-  hold_reason_ = status.hold_reason;
+  // Why the job holds. In IDLE a STATUS may still say "link lost" for a travel move the link
+  // watchdog stopped before this job: not a hold of the job, which a later ACK(HOLD) could be
+  // taken for (and RESUMEd, over the operator's feed hold).
+  const bool holding =
+      status.state == ControllerState::kHold || status.state == ControllerState::kStopping;
+  hold_reason_ = holding ? status.hold_reason : HoldReason::kNone;
   const bool ours = commands_.waiting_for(MessageType::kGetStatus);
   if (ours) commands_.drop();
   const uint32_t end = stream_.end_index();
