@@ -38,7 +38,9 @@ void RunStats::observe(const ControllerView& v) {
     fault_name_pending_ = false;
   }
   if (v.hold_reason != hold_reason_) {
-    if (v.hold_reason == HoldReason::kLinkLost) ++watchdog_stops_;
+    if (v.hold_reason == HoldReason::kLinkLost) {
+      ++(in_job(v.state) ? watchdog_stops_ : travel_watchdog_stops_);
+    }
     if (v.hold_reason == HoldReason::kHostPause) ++host_pauses_;
     hold_reason_ = v.hold_reason;
   }
@@ -92,6 +94,8 @@ std::string RunStats::text(const RunFigures& run) const {
   for (const std::string& name : fault_names_) appendf(out, " [%s]", name.c_str());
   appendf(out, "\n  holds:               %u by the link watchdog, %u paused by the host\n",
           watchdog_stops_, host_pauses_);
+  appendf(out, "  travel stops:        %u by the link watchdog (homing, travel moves, jogs)\n",
+          travel_watchdog_stops_);
   appendf(out, "  resets injected:     %u\n", run.schedule.resets());
   const AutoReset& dtr = run.link.auto_reset();
   appendf(out, "  resets on open:      %u of %u opens%s\n", dtr.resets(), dtr.opens(),

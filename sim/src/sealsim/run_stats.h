@@ -72,6 +72,7 @@ class RunStats {
   bool fault_name_pending_ = false;
   HoldReason hold_reason_ = HoldReason::kNone;
   uint32_t watchdog_stops_ = 0;  // the link watchdog stopped a job (HOLD, link lost)
+  uint32_t travel_watchdog_stops_ = 0;  // ... a homing, travel move or jog (IDLE, link lost)
   uint32_t host_pauses_ = 0;     // the host paused a job
 };
 
