@@ -104,7 +104,7 @@ void Controller::service() {
 void Controller::handle_frame(FrameStatus status) {
   if (status != FrameStatus::kFrame) {
     count_saturated(status == FrameStatus::kBadCrc ? &link_.crc_errors : &link_.framing_errors);
-    if (!corrupt_nak_sent_ || tick_ - last_corrupt_nak_tick_ >= corrupt_nak_interval_ticks_) {
+    if (!corrupt_nak_sent_ || tick_ - last_corrupt_nak_tick_ >= config_.corrupt_nak_interval_ms) {
       corrupt_nak_sent_ = true;
       last_corrupt_nak_tick_ = tick_;
       send_nak(0, NakReason::kCorruptFrame);

@@ -143,7 +143,7 @@ bool Controller::stalled(uint16_t* ticks, int16_t drive, int32_t counts,
     return false;
   }
   if (*ticks < UINT16_MAX) ++*ticks;
-  return *ticks >= stall_limit_ticks_;
+  return *ticks >= config_.stall_ms;  // ms are ticks (controller_config.h)
 }
 
 // Both servos and their stall watch from rest at (x, y), in the frame the caller's positions use.

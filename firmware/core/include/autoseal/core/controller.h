@@ -375,12 +375,10 @@ class Controller : private ResetState {
   // The caches but the machine units: a division or two.
   __attribute__((noinline)) constexpr void derive_ticks() {
     counts_per_step_ = config_.counts_per_step();
-    stall_limit_ticks_ = config_.stall_ms;
     link_timeout_ticks_ = config_.link_timeout_ms;
     if (link_timeout_scale_q8_ != 256) {
       link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
     }
-    corrupt_nak_interval_ticks_ = config_.corrupt_nak_interval_ms;
   }
 
   bool start_job(const StartMsg& start, NakReason* reason);
@@ -450,10 +448,9 @@ class Controller : private ResetState {
   ControllerConfig config_;
   // Caches of config_ (derive_config()).
   uint16_t counts_per_step_ = 0;
-  // The config's times in control ticks.
-  uint32_t stall_limit_ticks_ = 0;
+  // The link timeout in control ticks, stretched by the scale below (the config's other times
+  // in ms are ticks as they are).
   uint32_t link_timeout_ticks_ = 0;
-  uint32_t corrupt_nak_interval_ticks_ = 0;
   uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
   MachineUnits units_ = {};
   // A SET_SETTING's machine units: the next step to derive (kMachineUnitsSteps: none pending).
