@@ -29,9 +29,10 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT "-mmcu=${AVR_MCU} -Wl,--gc-sections")
 # statements and loops on an 8-bit machine with 32 registers, so fewer spills and reloads: -380
 # bytes together, and the worst control and main-loop passes no slower (measured in simavr over
 # homing, MOVE_TO, a job and jogs). -fno-tree-loop-optimize would save ~90 bytes more but makes
-# the main-loop pass ~2000 cycles slower.
+# the main-loop pass ~2000 cycles slower. -fno-jump-tables: the switches as compare chains, -26
+# bytes.
 set(_avr_size_flags "-Os -flto -mcall-prologues -mrelax -fno-split-wide-types -mstrict-X \
--fno-move-loop-invariants -fno-tree-ter")
+-fno-move-loop-invariants -fno-tree-ter -fno-jump-tables")
 set(CMAKE_C_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_CXX_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")
 set(CMAKE_EXE_LINKER_FLAGS_MINSIZEREL_INIT "${_avr_size_flags}")

@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
         plant.motor.no_load_rpm / 60.0 * plant.x.counts_per_rev;
     const double edges_per_s = edges_per_s_axis * 2;
     const double isr_share = edges_per_s * cost.encoder_isr_cycles_max / kCpuHz;
-    const double loop_share = 1000.0 * cost.loop_cycles_max / kCpuHz;
+    // The control pass's own work: the ISRs that hit it are counted in their own term.
+    const double loop_share = 1000.0 * cost.loop_cycles_own_max / kCpuHz;
     std::printf("== firmware figures (%s in simavr, 16 MHz; closed 1016-code path, default plant, 500 mm Y travel)\n",
                 elf.c_str());
     std::printf("job:                %s, %zu codes in %.1f s simulated (%.1f s wall, %.1fx real time)\n",
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
                 "+ control loop 1000/s x %u cycles (%.1f %%), over 16e6 (worst case: both axes at "
                 "no-load speed %.0f rpm, %d counts/rev)\n",
                 100.0 * (isr_share + loop_share), edges_per_s, cost.encoder_isr_cycles_max,
-                100.0 * isr_share, cost.loop_cycles_max, 100.0 * loop_share, plant.motor.no_load_rpm,
+                100.0 * isr_share, cost.loop_cycles_own_max, 100.0 * loop_share, plant.motor.no_load_rpm,
                 plant.x.counts_per_rev);
     std::printf("RAM:                static %u bytes, deepest stack %u bytes, never touched %u bytes "
                 "(of 8192)\n",
