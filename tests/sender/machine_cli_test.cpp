@@ -2,12 +2,17 @@
 // with its message and exit code, most without a controller), and runs against sealsim over a
 // real pseudo-tty: home then where (two commands, still homed), goto landing, a job that starts
 // where --start says, a path leaving the travel refused before anything moves, --resume-from
-// after an abort continuing from code N's position, Ctrl-C during a travel move, and settings
+// after an abort continuing from code N's position, Ctrl-C during a travel move, a jogging
+// sealsend killed with SIGKILL (the carriage at rest within 300 ms), and settings
 // that survive a sealsim restart (its --eeprom file). The runs that need the controller core's
 // homing skip, saying so, until that part is merged.
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/wait.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -380,6 +385,97 @@ TEST(SealsendMachineSim, CtrlCDuringATravelMoveStopsItWithTheMotorsOff) {
   const auto w = event_of(where.out, "where");
   EXPECT_EQ(w.value("state", ""), "IDLE");
   EXPECT_LT(w.value("x_mm", 400.0), 399.0) << "stopped on the way";
+}
+
+// The jog's dead-man with the sender really killed: `sealsend jog` on a terminal (a pty is its
+// controlling terminal), a continuous jog east, then SIGKILL. The carriage is at rest within
+// 300 ms of the kill: sealsim's motion trace, at --speed 1 so that its simulated time runs with
+// the test's clock. The kill's time in the trace is taken from the arrow key's: the first moving
+// row is at most a few ms after the key, so the estimate is that much late, never early.
+TEST(SealsendMachineSim, AKilledJoggingSenderLeavesTheCarriageStoppedWithin300ms) {
+  using clock = std::chrono::steady_clock;
+  TempDir dir;
+  Sealsim sim(dir, {"--seed", "67", "--power-up", "100,100", "--motion-trace", dir.file("motion.csv")});
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string terminal = ::ptsname(master);
+  const pid_t sender = ::fork();
+  ASSERT_GE(sender, 0);
+  if (sender == 0) {
+    ::setsid();  // the pty becomes this session's controlling terminal as it opens
+    const int tty = ::open(terminal.c_str(), O_RDWR);
+    if (tty < 0) ::_exit(127);
+    ::dup2(tty, STDIN_FILENO);
+    ::dup2(tty, STDOUT_FILENO);
+    ::dup2(tty, STDERR_FILENO);
+    ::execl(kSealsend.c_str(), kSealsend.c_str(), "--port", sim.pty().c_str(), "jog",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Drain what sealsend draws on its terminal, so that it never blocks on a full pty.
+  std::atomic<bool> draining{true};
+  std::string screen;
+  std::thread drain([&] {
+    char buffer[512];
+    while (draining) {
+      pollfd p{master, POLLIN, 0};
+      if (::poll(&p, 1, 20) > 0) {
+        const ssize_t n = ::read(master, buffer, sizeof buffer);
+        if (n > 0) screen.append(buffer, static_cast<size_t>(n));
+      }
+    }
+  });
+  std::this_thread::sleep_for(seconds(2));  // connected, the jog screen up
+  ASSERT_EQ(::write(master, "c", 1), 1);   // continuous
+  std::this_thread::sleep_for(milliseconds(300));
+  const auto arrow = clock::now();
+  ASSERT_EQ(::write(master, "\x1b[C", 3), 3);  // east
+  std::this_thread::sleep_for(milliseconds(1500));
+  const auto killed = clock::now();
+  ::kill(sender, SIGKILL);
+  ::waitpid(sender, nullptr, 0);
+  std::this_thread::sleep_for(seconds(1));
+  draining = false;
+  drain.join();
+  ::close(master);
+  const std::string stats = sim.stop();
+
+  struct Row {
+    double t_s, x_mm;
+    std::string state;
+  };
+  std::vector<Row> rows;
+  std::ifstream in(dir.file("motion.csv"));
+  std::string line;
+  std::getline(in, line);  // t_s,x_mm,y_mm,state,valve,nozzle_down
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream cells(line);
+    Row r{};
+    double y_mm = 0;
+    cells >> r.t_s >> r.x_mm >> y_mm >> r.state;
+    if (cells) rows.push_back(r);
+  }
+  ASSERT_GT(rows.size(), 100u) << stats;
+  // The jog's first row: the first in JOGGING.
+  size_t first = 0;
+  while (first < rows.size() && rows[first].state != "JOGGING") ++first;
+  ASSERT_LT(first, rows.size()) << "the jog never started\n" << screen << "\n" << stats;
+  const double killed_s =
+      rows[first].t_s + std::chrono::duration<double>(killed - arrow).count();
+  // At rest: the last row whose position differs from the one after it, then IDLE.
+  size_t last_moving = first;
+  for (size_t i = first; i + 1 < rows.size(); ++i) {
+    if (std::abs(rows[i + 1].x_mm - rows[i].x_mm) > 1e-4) last_moving = i + 1;
+  }
+  // Not homed: the slow jog (jog_unhomed_mm_s, 5 mm/s by default) for 1.5 s.
+  ASSERT_GT(rows[last_moving].x_mm, rows[first].x_mm + 5.0) << "it jogged east for a while";
+  EXPECT_LE(rows[last_moving].t_s - killed_s, 0.300)
+      << "at rest " << (rows[last_moving].t_s - killed_s) * 1000 << " ms after the kill";
+  std::printf("at rest %.0f ms after the kill (simulated time)\n", (rows[last_moving].t_s - killed_s) * 1000);
+  EXPECT_EQ(rows.back().state, "IDLE") << "the dead-man ended the jog";
 }
 
 TEST(SealsendMachineSim, ParkTravelsThereAfterTheJob) {
