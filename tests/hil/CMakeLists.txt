@@ -47,7 +47,7 @@ if(TARGET sealsend AND TARGET sealsim)
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(hil_sealsend_tests sealsend sealsim sealfw_image)
   autoseal_warnings(hil_sealsend_tests)
-  gtest_discover_tests(hil_sealsend_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil
+  gtest_discover_tests(hil_sealsend_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 600 LABELS hil
     ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 endif()
 

@@ -120,7 +120,7 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
   FirmwareSealsim sim(dir, {"--seed", "7", "--reset-at-index", std::to_string(reset_at), "--trace",
                     dir.file("trace.csv")});
   const SendResult first =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(90));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(240));
   ASSERT_EQ(first.code, 6) << first.err;
   const auto summary = summary_of(first.out);
   EXPECT_TRUE(contains(first.err, "reset")) << first.err;
@@ -128,7 +128,7 @@ TEST(HilSealsend, ResetMidJobIsExit6AndResumeFromCompletesWithNoIndexTwice) {
   EXPECT_GE(summary.value("acked_index", 0u), reset_at);
   const SendResult second = run_sealsend(
       dir, {"--port", sim.pty(), "--json", "--home", "--resume-from", std::to_string(reset_at), dir.file("job.txt")},
-      seconds(90));
+      seconds(240));
   ASSERT_EQ(second.code, 0) << second.err;
   sim.stop();
   const auto trace = read_trace(dir.file("trace.csv"));
@@ -145,7 +145,7 @@ TEST(HilSealsend, OnlyAnOpenAfterAHangUpResetsTheImage) {
   FirmwareSealsim sim(dir, {"--seed", "25"});
   std::vector<Hello> hellos;
   const auto run_job = [&] {
-    const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60));
+    const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(240));
     EXPECT_EQ(r.code, 0) << r.err;
     const auto hello = hello_of(r.out);
     EXPECT_TRUE(hello.has_value()) << r.out;
@@ -186,7 +186,7 @@ TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
   write_codes(dir.file("job.txt"), 400, 21);
   FirmwareSealsim sim(dir, {"--seed", "21", "--hang-at-index", "120", "--trace", dir.file("trace.csv")});
   const SendResult r =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(90));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(240));
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 6) << r.err << "\n" << stats;
   EXPECT_TRUE(contains(r.err, "reset")) << r.err;
@@ -204,7 +204,7 @@ TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {
   write_codes(dir.file("job.txt"), 400, 23);
   FirmwareSealsim sim(dir, {"--seed", "23", "--estop-at-index", "100", "--trace", dir.file("trace.csv")});
   const SendResult r =
-      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(60));
+      run_sealsend(dir, {"--port", sim.pty(), "--json", "--home", dir.file("job.txt")}, seconds(240));
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 4) << r.err << "\n" << stats;
   EXPECT_TRUE(contains(r.err, "emergency stop")) << r.err;

@@ -302,9 +302,11 @@ inline SendResult ctrl_c_mid_job(const TempDir& dir, const std::string& pty, uin
                                  std::chrono::milliseconds after, uint32_t* done) {
   *done = 0;
   const std::string trace = dir.file("trace.csv");
-  SendResult r = run_sealsend(dir, {"--port", pty, "--json", "--home", dir.file("job.txt")}, seconds(60),
+  // Generous wall-clock limits: they catch a hung sender, and the image in simavr under ASan
+  // (the sanitizer preset) homes and travels several times slower than real time.
+  SendResult r = run_sealsend(dir, {"--port", pty, "--json", "--home", dir.file("job.txt")}, seconds(240),
                               [after, trace](Child& child) {
-                                if (!wait_for_trace(trace, 1, seconds(30), &child)) return;
+                                if (!wait_for_trace(trace, 1, seconds(180), &child)) return;
                                 std::this_thread::sleep_for(after);
                                 child.signal(SIGINT);
                               });
