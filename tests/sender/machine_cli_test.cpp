@@ -58,6 +58,11 @@ nlohmann::json event_of(const std::string& out, const std::string& name) {
   return {};
 }
 
+// A blended code is done once the carriage has reached its target or is at most the completion
+// tolerance short of it (tolerance_counts, 24 counts by default: 0.0625 mm at 384 counts/mm), so
+// that is how far the trace's carriage position may lie from the code's lattice point.
+constexpr double kCompletionToleranceMm = 24.0 / 384.0;
+
 // dx, dy of each code value (direction_code.h).
 constexpr int kDx[9] = {0, -1, 0, 1, 1, 1, 0, -1, -1};
 constexpr int kDy[9] = {0, 1, 1, 1, 0, -1, -1, -1, 0};
@@ -330,11 +335,12 @@ TEST(SealsendMachineSim, AJobWithStartStartsExactlyThere) {
   sim.stop();
   const auto trace = read_trace_points(dir.file("trace.csv"));
   ASSERT_EQ(trace.size(), codes.size());
-  // The first executed point is the start plus the first code's step.
+  // The first executed point is the start plus the first code's step: its lattice target
+  // exactly, the carriage where the code completed within the completion tolerance.
   EXPECT_EQ(trace[0].target_x_steps, 80 + kDx[codes[0]]);
   EXPECT_EQ(trace[0].target_y_steps, 40 + kDy[codes[0]]);
-  EXPECT_NEAR(trace[0].x_mm, 100.0 + 1.25 * kDx[codes[0]], 0.05);
-  EXPECT_NEAR(trace[0].y_mm, 50.0 + 1.25 * kDy[codes[0]], 0.05);
+  EXPECT_NEAR(trace[0].x_mm, 100.0 + 1.25 * kDx[codes[0]], kCompletionToleranceMm);
+  EXPECT_NEAR(trace[0].y_mm, 50.0 + 1.25 * kDy[codes[0]], kCompletionToleranceMm);
 }
 
 TEST(SealsendMachineSim, ResumeFromAfterAnAbortContinuesFromCodeNsPosition) {
@@ -364,8 +370,8 @@ TEST(SealsendMachineSim, ResumeFromAfterAnAbortContinuesFromCodeNsPosition) {
   ASSERT_NE(resumed, trace.end());
   EXPECT_EQ(resumed->target_x_steps, x + kDx[codes[done]]);
   EXPECT_EQ(resumed->target_y_steps, y + kDy[codes[done]]);
-  EXPECT_NEAR(resumed->x_mm, (x + kDx[codes[done]]) * 1.25, 0.05);
-  EXPECT_NEAR(resumed->y_mm, (y + kDy[codes[done]]) * 1.25, 0.05);
+  EXPECT_NEAR(resumed->x_mm, (x + kDx[codes[done]]) * 1.25, kCompletionToleranceMm);
+  EXPECT_NEAR(resumed->y_mm, (y + kDy[codes[done]]) * 1.25, kCompletionToleranceMm);
   expect_each_index_once(read_trace(dir.file("trace.csv")), codes);
 }
 
