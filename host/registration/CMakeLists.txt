@@ -1,0 +1,13 @@
+# host/registration/: what ties a photo to the machine: the field mat (its markers' ids and places),
+# the camera model (camera.yml) and the mat's place on the machine (machine.yml). Used by sealcal,
+# sealpath and the tests.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+
+add_library(autoseal_registration STATIC
+  src/field_mat.cpp
+)
+target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(autoseal_registration PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
+target_compile_features(autoseal_registration PUBLIC cxx_std_20)
+autoseal_warnings(autoseal_registration)

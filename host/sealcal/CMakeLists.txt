@@ -1,0 +1,10 @@
+# host/sealcal/: the `sealcal` program, the set-up a user does once: print the field mat and the
+# chessboard, calibrate the camera, check a photo's registration, teach the mat's place on the machine.
+# One file per subcommand; main.cpp only registers them.
+find_package(CLI11 CONFIG REQUIRED)
+
+add_executable(sealcal
+  main.cpp
+)
+target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
+autoseal_warnings(sealcal)

@@ -1,0 +1,28 @@
+// sealcal's subcommands: each adds itself to the app and runs when chosen. A subcommand's run
+// function returns the program's exit code (exit_codes below).
+#ifndef AUTOSEAL_SEALCAL_COMMANDS_H
+#define AUTOSEAL_SEALCAL_COMMANDS_H
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace autoseal::sealcal {
+
+enum ExitCode : int {
+  kOk = 0,
+  kInternal = 1,
+  kUsage = 2,
+  kUnreadableInput = 3,
+  kCalibrationRefused = 4,  // too few usable views, an RMS over the limit, mixed photo sizes
+  kRegistrationFailed = 8,  // the mat's markers not found, or a pose fit worse than its limit
+  kCannotWrite = 7,
+};
+
+// Adds a subcommand to `app`; `run` is set to its action when the user picks it.
+using Command = std::function<int()>;
+using AddCommand = void (*)(CLI::App& app, Command& run);
+
+}  // namespace autoseal::sealcal
+
+#endif  // AUTOSEAL_SEALCAL_COMMANDS_H
