@@ -1,0 +1,6 @@
+# tests/registration/: the field mat, the camera model and calibration, the table's pose and the
+# rays between photo and field, sealcal.
+add_executable(table_pose_tests table_pose_test.cpp)
+target_link_libraries(table_pose_tests PRIVATE autoseal_registration GTest::gtest_main)
+autoseal_warnings(table_pose_tests)
+gtest_discover_tests(table_pose_tests)
