@@ -4,3 +4,8 @@ add_executable(table_pose_tests table_pose_test.cpp)
 target_link_libraries(table_pose_tests PRIVATE autoseal_registration GTest::gtest_main)
 autoseal_warnings(table_pose_tests)
 gtest_discover_tests(table_pose_tests)
+
+add_executable(plane_view_tests plane_view_test.cpp)
+target_link_libraries(plane_view_tests PRIVATE autoseal_registration GTest::gtest_main)
+autoseal_warnings(plane_view_tests)
+gtest_discover_tests(plane_view_tests)
