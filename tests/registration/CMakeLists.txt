@@ -9,3 +9,8 @@ add_executable(plane_view_tests plane_view_test.cpp)
 target_link_libraries(plane_view_tests PRIVATE autoseal_registration GTest::gtest_main)
 autoseal_warnings(plane_view_tests)
 gtest_discover_tests(plane_view_tests)
+
+add_executable(machine_placement_tests machine_placement_test.cpp)
+target_link_libraries(machine_placement_tests PRIVATE autoseal_registration GTest::gtest_main)
+autoseal_warnings(machine_placement_tests)
+gtest_discover_tests(machine_placement_tests)
