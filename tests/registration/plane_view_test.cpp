@@ -74,8 +74,8 @@ TEST(PlaneView, PointsAtThePlanesHeightAppearAtTheirFieldPositions) {
     const PlaneView view = view_plane(photo, camera, pose, {0, 0}, {400, 300}, 0.5, h);
     ASSERT_EQ(view.image.size(), cv::Size(800, 600));
     for (const cv::Point3d& p : points) {
-      // The view pixel whose centre is the point: (x - x0) / s - 0.5, (y0 - y) / s - 0.5.
-      const cv::Point2d expected(p.x / 0.5 - 0.5, -p.y / 0.5 - 0.5);
+      // The view pixel whose centre is the point: (x - x0) / s, (y0 - y) / s.
+      const cv::Point2d expected(p.x / 0.5, -p.y / 0.5);
       const cv::Point2d found = view.to_mm(centroid(view.image, expected, 8));
       EXPECT_NEAR(found.x, p.x, 0.05) << "h " << h;
       EXPECT_NEAR(found.y, p.y, 0.05) << "h " << h;

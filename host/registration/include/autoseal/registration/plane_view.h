@@ -1,8 +1,8 @@
 // A square-on view of one plane of the field frame made from a photo: the photo resampled so that
-// pixel (u, v) shows field point (x0 + (u + 0.5) s, y0 - (v + 0.5) s, z) for the plane's height z
+// pixel (u, v) shows field point (x0 + u s, y0 - v s, z) for the plane's height z
 // and a scale s in mm per px; rows run toward -Y like the photo's. At z = H (the part's top face)
 // the top face appears at its true shape and size, wherever the camera is; that is what the
-// field-mode outline finder expects.
+// field-mode outline finder expects (its pixel (i, j) is field point (i r, -j r): vision/field_frame.h).
 #ifndef AUTOSEAL_REGISTRATION_PLANE_VIEW_H
 #define AUTOSEAL_REGISTRATION_PLANE_VIEW_H
 
@@ -19,7 +19,7 @@ struct PlaneView {
   double z_mm = 0.0;
 
   cv::Point2d to_mm(const cv::Point2d& px) const {
-    return {origin_mm.x + (px.x + 0.5) * mm_per_px, origin_mm.y - (px.y + 0.5) * mm_per_px};
+    return {origin_mm.x + px.x * mm_per_px, origin_mm.y - px.y * mm_per_px};
   }
 };
 
