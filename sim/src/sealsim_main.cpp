@@ -57,6 +57,7 @@ struct Options {
   uint32_t baud = 115200;
   std::string trace;
   std::string motion_trace;
+  uint64_t motion_period_ms = sim::MotionTrace::kDefaultPeriodMs;
   std::vector<std::string> plots;
   std::string power_up;                   // "X,Y" table mm; empty: the config's, or mid-travel
   std::string travel;                     // "X,Y" mm; empty: the config's, or the defaults
@@ -209,7 +210,7 @@ int run(Options opt) {
   sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, !opt.no_reset_on_open);
   console.keep(STDOUT_FILENO, link.slave_path() + "\n");
   sim::CodeTrace trace(opt.trace);
-  sim::MotionTrace motion(opt.motion_trace);
+  sim::MotionTrace motion(opt.motion_trace, opt.motion_period_ms);
 
   // With --firmware these are the image's compiled-in defaults, the same ControllerConfig.
   const double step_mm = config.controller.step_um / 1000.0;
@@ -396,8 +397,10 @@ int main(int argc, char** argv) {
                  "CSV of every executed code: index,code,target_x_steps,target_y_steps,x_mm,y_mm,"
                  "t_s,session (targets in steps from machine zero, the carriage in machine mm)");
   app.add_option("--motion-trace", opt.motion_trace,
-                 "CSV of the carriage every 10 ms of simulated time: t_s,x_mm,y_mm,state,valve,"
-                 "nozzle_down (machine mm; homing, jogs, travel moves, jobs and idle alike)");
+                 "CSV of the carriage every 10 ms of simulated time (--motion-period-ms): t_s,x_mm,"
+                 "y_mm,state,valve,nozzle_down (machine mm; homing, jogs, travel moves, jobs and idle alike)");
+  app.add_option("--motion-period-ms", opt.motion_period_ms, "The motion trace's sampling period, ms of simulated time")
+      ->check(CLI::Range(sim::MotionTrace::kMinPeriodMs, sim::MotionTrace::kMaxPeriodMs));
   app.add_option("--plot", opt.plots,
                  "The table (travel, stops, switches), the travel moves (dashed) and the bead path "
                  "(planned vs executed), machine mm, .png and/or .svg (repeatable)");

@@ -29,7 +29,7 @@ endif()
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)
   add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp machine_cli_test.cpp)
-  target_link_libraries(sealsend_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(sealsend_cli_tests PRIVATE autoseal_common nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(sealsend_cli_tests PRIVATE
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(sealsend_cli_tests sealsend sealsim)

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "autoseal/controller_params.h"
 #include "sealsend_harness.h"
 
 namespace autoseal::sender::testing {
@@ -32,6 +33,7 @@ struct TracePoint {
   int target_y_steps;
   double x_mm;
   double y_mm;
+  double t_s;
 };
 
 std::vector<TracePoint> read_trace_points(const std::string& path) {
@@ -46,9 +48,44 @@ std::vector<TracePoint> read_trace_points(const std::string& path) {
     while (std::getline(s, cell, ',')) cells.push_back(cell);
     if (cells.size() < 8) continue;
     rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[2]), std::stoi(cells[3]),
-                    std::stod(cells[4]), std::stod(cells[5])});
+                    std::stod(cells[4]), std::stod(cells[5]), std::stod(cells[6])});
   }
   return rows;
+}
+
+// The carriage while a job runs, from sealsim's --motion-trace (t_s,x_mm,y_mm,state,...).
+struct CarriageSample {
+  double t_s;
+  double x_mm;
+  double y_mm;
+};
+
+std::vector<CarriageSample> read_running_samples(const std::string& path) {
+  std::vector<CarriageSample> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (cells.size() >= 4 && cells[3] == "RUNNING") rows.push_back({std::stod(cells[0]), std::stod(cells[1]), std::stod(cells[2])});
+  }
+  return rows;
+}
+
+// How close the carriage's path (the samples joined by straight lines) comes to (x, y).
+double closest_approach_mm(const std::vector<CarriageSample>& path, double x, double y) {
+  double best = 1e9;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double ax = path[i].x_mm, ay = path[i].y_mm;
+    const double dx = path[i + 1].x_mm - ax, dy = path[i + 1].y_mm - ay;
+    const double len2 = dx * dx + dy * dy;
+    const double t = len2 > 0 ? std::clamp(((x - ax) * dx + (y - ay) * dy) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(ax + t * dx - x, ay + t * dy - y));
+  }
+  return best;
 }
 
 nlohmann::json event_of(const std::string& out, const std::string& name) {
@@ -59,9 +96,13 @@ nlohmann::json event_of(const std::string& out, const std::string& name) {
 }
 
 // A blended code is done once the carriage has reached its target or is at most the completion
-// tolerance short of it (tolerance_counts, 24 counts by default: 0.0625 mm at 384 counts/mm), so
-// that is how far the trace's carriage position may lie from the code's lattice point.
-constexpr double kCompletionToleranceMm = 24.0 / 384.0;
+// tolerance short of it (the default tolerance_counts at the default counts per mm: 0.0625 mm), so
+// that is how far the trace's carriage position, taken when the code completes, may lie from the
+// code's lattice point; the carriage itself goes on through the point.
+#define AUTOSEAL_DEFAULT_OF(type, name, value, lo, hi, meaning) constexpr double k_##name = value;
+AUTOSEAL_CONTROLLER_PARAMS(AUTOSEAL_DEFAULT_OF)
+#undef AUTOSEAL_DEFAULT_OF
+constexpr double kCompletionToleranceMm = k_tolerance_counts / (k_counts_per_rev / (k_lead_um / 1000.0));
 
 // dx, dy of each code value (direction_code.h).
 constexpr int kDx[9] = {0, -1, 0, 1, 1, 1, 0, -1, -1};
@@ -326,7 +367,9 @@ TEST(SealsendMachineSim, GotoLandsWithinFiveHundredthsOfAMillimetre) {
 TEST(SealsendMachineSim, AJobWithStartStartsExactlyThere) {
   TempDir dir;
   const auto codes = write_codes(dir.file("job.txt"), 200, 63);
-  Sealsim sim(dir, {"--speed", "20", "--seed", "63", "--trace", dir.file("trace.csv")});
+  // The carriage sampled every simulated millisecond (0.02 mm apart at the path speed).
+  Sealsim sim(dir, {"--speed", "20", "--seed", "63", "--trace", dir.file("trace.csv"), "--motion-trace",
+                    dir.file("motion.csv"), "--motion-period-ms", "1"});
   const SendResult r = run_sealsend(dir, {"--port", sim.pty(), "--home", "--start", "100,50",
                                           "--json", dir.file("job.txt")},
                                     seconds(120));
@@ -335,10 +378,20 @@ TEST(SealsendMachineSim, AJobWithStartStartsExactlyThere) {
   sim.stop();
   const auto trace = read_trace_points(dir.file("trace.csv"));
   ASSERT_EQ(trace.size(), codes.size());
-  // The first executed point is the start plus the first code's step: its lattice target
-  // exactly, the carriage where the code completed within the completion tolerance.
+  // The first executed point is the start plus the first code's step: its lattice target exactly,
+  // and the carriage (the plant's, in sealsim's machine frame) passes within 0.05 mm of it on its
+  // way to the second code's point; the job began with the carriage at the start.
   EXPECT_EQ(trace[0].target_x_steps, 80 + kDx[codes[0]]);
   EXPECT_EQ(trace[0].target_y_steps, 40 + kDy[codes[0]]);
+  const auto running = read_running_samples(dir.file("motion.csv"));
+  ASSERT_GT(running.size(), 100u);
+  EXPECT_NEAR(running.front().x_mm, 100.0, 0.05);
+  EXPECT_NEAR(running.front().y_mm, 50.0, 0.05);
+  std::vector<CarriageSample> first_two_codes;
+  for (const CarriageSample& c : running) {
+    if (c.t_s <= trace[1].t_s) first_two_codes.push_back(c);
+  }
+  EXPECT_LE(closest_approach_mm(first_two_codes, 100.0 + 1.25 * kDx[codes[0]], 50.0 + 1.25 * kDy[codes[0]]), 0.05);
   EXPECT_NEAR(trace[0].x_mm, 100.0 + 1.25 * kDx[codes[0]], kCompletionToleranceMm);
   EXPECT_NEAR(trace[0].y_mm, 50.0 + 1.25 * kDy[codes[0]], kCompletionToleranceMm);
 }

@@ -16,7 +16,7 @@ constexpr size_t kMotionQueueBytes = 1 << 20;
 
 }  // namespace
 
-MotionTrace::MotionTrace(const std::string& path) {
+MotionTrace::MotionTrace(const std::string& path, uint64_t period_ms) : period_ms_(period_ms) {
   if (path.empty()) return;
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot write motion trace " + path);
@@ -28,7 +28,7 @@ MotionTrace::~MotionTrace() { close(); }
 
 void MotionTrace::sample(uint64_t elapsed_ms, double x_mm, double y_mm, ControllerState state,
                          bool valve, bool nozzle_down) {
-  if (!queue_ || elapsed_ms % kPeriodMs != 0) return;
+  if (!queue_ || elapsed_ms % period_ms_ != 0) return;
   char row[128];
   std::snprintf(row, sizeof row, "%.3f,%.4f,%.4f,%s,%d,%d\n", static_cast<double>(elapsed_ms) / 1000.0,
                 x_mm, y_mm, controller_state_name(state), valve ? 1 : 0, nozzle_down ? 1 : 0);
