@@ -37,3 +37,8 @@ add_executable(vision_real_photo_tests real_photo_test.cpp)
 target_link_libraries(vision_real_photo_tests PRIVATE autoseal_vision GTest::gtest_main)
 autoseal_warnings(vision_real_photo_tests)
 gtest_discover_tests(vision_real_photo_tests)
+
+add_executable(gcode_tests gcode_test.cpp)
+target_link_libraries(gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
+autoseal_warnings(gcode_tests)
+gtest_discover_tests(gcode_tests)
