@@ -1,5 +1,6 @@
-// sealpath: photo of a part -> CODES.txt (direction codes for the sealant robot), with an optional
-// overlay PNG to check the path at a glance and a JSON with the path points in mm.
+// sealpath: photo of a part -> CODES.txt (direction codes for the sealant robot) and/or the same path
+// as G-code for a GRBL dispensing table, with an optional overlay PNG to check the path at a glance
+// and a JSON with the path points in mm.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 
 #include "autoseal/atomic_write.h"
 #include "autoseal/codes_file.h"
+#include "autoseal/gcode.h"
 #include "autoseal/vision/overlay.h"
 #include "autoseal/vision/photo.h"
 #include "autoseal/vision/pipeline.h"
@@ -37,9 +39,9 @@ enum ExitCode : int {
 
 constexpr const char* kExitCodesHelp =
     "Exit codes:\n"
-    "  0  ok: the codes (and overlay/JSON if asked) were written\n"
+    "  0  ok: the codes and/or the G-code (and overlay/JSON if asked) were written\n"
     "  1  internal error (a bug: please report it with the photo)\n"
-    "  2  usage error or absurd option (--field, --step, --inset, --canny)\n"
+    "  2  usage error or absurd option (--field, --step, --inset, --canny, --feed, --valve-on/off)\n"
     "  3  cannot read the photo: missing, empty, truncated or not an image\n"
     "  4  no part found on the background\n"
     "  5  the part touches or is cut by the frame edge\n"
@@ -109,7 +111,7 @@ std::string json_text(const autoseal::vision::SealpathResult& r, const std::stri
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"sealpath: photo of a part on a dark background -> direction codes for the sealant robot"};
+  CLI::App app{"sealpath: photo of a part on a dark background -> direction codes for the sealant robot, or G-code"};
   app.footer(kExitCodesHelp);
   std::string photo;
   std::string codes_path;
@@ -123,7 +125,21 @@ int main(int argc, char** argv) {
   std::string direction_text = "cw";
   bool verbose = false;
   app.add_option("PHOTO", photo, "photo of the part (JPEG, PNG, BMP, TIFF; grey or colour; 8 or 16 bit)")->required();
-  app.add_option("-o,--output", codes_path, "CODES.txt to write")->required();
+  std::string gcode_path;
+  autoseal::GcodeOptions gcode;
+  app.add_option("-o,--output", codes_path, "CODES.txt to write (-o, --gcode or both)")->type_name("CODES.txt");
+  CLI::Option* gcode_option =
+      app.add_option("--gcode", gcode_path, "also or instead write the path as G-code for a GRBL dispensing table")
+          ->type_name("FILE.nc");
+  app.add_option("--feed", gcode.feed_mm_per_min, "G-code: the bead's feed in mm/min (1 to 20000; needed with --gcode)")
+      ->type_name("MM_PER_MIN")
+      ->needs(gcode_option);
+  app.add_option("--valve-on", gcode.valve_on, "G-code: the valve-on command, an M word with optional S, P (M8, M7, M3 S1000, M106)")
+      ->type_name("WORDS")
+      ->needs(gcode_option)->capture_default_str();
+  app.add_option("--valve-off", gcode.valve_off, "G-code: the valve-off command (M9, M5, M107)")
+      ->type_name("WORDS")
+      ->needs(gcode_option)->capture_default_str();
   app.add_option("--field", field_text, "WxH: mm of the field the photo covers")->capture_default_str();
   app.add_option("--step", step_mm, "lattice step in mm (1.25 = 90 degrees on a 5 mm lead)")->capture_default_str();
   app.add_option("--method", method_text, "contour (robust, default) or paper (the paper's projections + scan)")
@@ -146,6 +162,22 @@ int main(int argc, char** argv) {
     return kUsage;
   }
 
+  if (codes_path.empty() && gcode_path.empty()) {
+    return fail(kUsage, "nothing to write: give -o CODES.txt, --gcode FILE.nc or both");
+  }
+  if (!gcode_path.empty()) {
+    if (app.count("--feed") == 0) {
+      return fail(kUsage, "--gcode needs --feed MM_PER_MIN, the bead's feed (there is no default bead speed)");
+    }
+    try {
+      autoseal::validate_gcode_options(gcode);
+      gcode.valve_on = autoseal::parse_valve_command(gcode.valve_on, "--valve-on");
+      gcode.valve_off = autoseal::parse_valve_command(gcode.valve_off, "--valve-off");
+    } catch (const autoseal::GcodeOptionError& error) {
+      return fail(kUsage, error.what());
+    }
+  }
+
   autoseal::vision::SealpathOptions options;
   if (!parse_pair(field_text, 'x', options.field.width_mm, options.field.height_mm)) {
     return fail(kUsage, "--field must look like 400x300 (mm), got '" + field_text + "'");
@@ -163,7 +195,9 @@ int main(int argc, char** argv) {
   }
 
   const std::vector<std::string> outputs = [&] {
-    std::vector<std::string> list{codes_path};
+    std::vector<std::string> list;
+    if (!codes_path.empty()) list.push_back(codes_path);
+    if (!gcode_path.empty()) list.push_back(gcode_path);
     if (!overlay_path.empty()) list.push_back(overlay_path);
     if (!json_path.empty()) list.push_back(json_path);
     return list;
@@ -190,7 +224,11 @@ int main(int argc, char** argv) {
                    result.canny.high, result.closing_radius, result.outline_px.size());
     }
     // Everything is rendered in memory first, so a failure leaves no output at all.
-    const std::string codes_text = autoseal::format_codes_file(autoseal::vision::codes_file_for(result, source));
+    const autoseal::CodesFile codes_file = autoseal::vision::codes_file_for(result, source);
+    const std::string codes_text = autoseal::format_codes_file(codes_file);
+    // The G-code is made from the codes file's own start, step and codes: the same points.
+    const std::string gcode_text =
+        gcode_path.empty() ? std::string() : autoseal::format_gcode(autoseal::gcode_job_for(codes_file), gcode);
     std::vector<uchar> png;
     if (!overlay_path.empty()) {
       const cv::Mat overlay = autoseal::vision::render_overlay(autoseal::vision::load_colour(photo), result, source);
@@ -210,7 +248,8 @@ int main(int argc, char** argv) {
       written.push_back(path);
     };
     try {
-      write(codes_path, codes_text);
+      if (!codes_path.empty()) write(codes_path, codes_text);
+      if (!gcode_path.empty()) write(gcode_path, gcode_text);
       if (!overlay_path.empty()) write(overlay_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       if (!json_path.empty()) write(json_path, json);
     } catch (const autoseal::OutputFileError&) {
@@ -220,9 +259,13 @@ int main(int argc, char** argv) {
       }
       throw;
     }
-    std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) mm, %s -> %s\n", result.codes.size(),
+    std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) mm, %s%s%s\n", result.codes.size(),
                 result.length_mm, result.start_mm.x, result.start_mm.y, std::string(autoseal::to_string(result.direction)).c_str(),
-                codes_path.c_str());
+                codes_path.empty() ? "" : " -> ", codes_path.c_str());
+    if (!gcode_path.empty()) {
+      std::printf("sealpath: G-code, F%g mm/min, valve %s / %s -> %s\n", gcode.feed_mm_per_min, gcode.valve_on.c_str(),
+                  gcode.valve_off.c_str(), gcode_path.c_str());
+    }
     if (!overlay_path.empty()) std::printf("sealpath: overlay -> %s\n", overlay_path.c_str());
     if (!json_path.empty()) std::printf("sealpath: path JSON -> %s\n", json_path.c_str());
     return kOk;

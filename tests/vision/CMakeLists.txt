@@ -42,3 +42,12 @@ add_executable(gcode_tests gcode_test.cpp)
 target_link_libraries(gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
 autoseal_warnings(gcode_tests)
 gtest_discover_tests(gcode_tests)
+
+# sealpath --gcode on the bundled sample, the G-code parsed back into the codes file's points.
+add_executable(sealpath_gcode_tests sealpath_gcode_test.cpp)
+target_link_libraries(sealpath_gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
+target_compile_definitions(sealpath_gcode_tests PRIVATE SEALPATH_EXE="$<TARGET_FILE:sealpath>"
+                           SAMPLE_PHOTO="${CMAKE_SOURCE_DIR}/samples/engine_block.jpg")
+add_dependencies(sealpath_gcode_tests sealpath)
+autoseal_warnings(sealpath_gcode_tests)
+gtest_discover_tests(sealpath_gcode_tests)

@@ -234,7 +234,7 @@ TEST(GcodeProgram, CommentsCannotBreakOutAndLinesFitGrbl) {
   autoseal::GcodeOptions options;
   options.feed_mm_per_min = 1000;
   autoseal::GcodeJob job = square_job();
-  job.source = "evil) G0 X999 (\n\xc3\xa9" + std::string(200, 'x') + ".jpg";
+  job.source = "evil) G0 X999 (; M8\n\xc3\xa9" + std::string(200, 'x') + ".jpg";
   const std::vector<std::string> lines = lines_of(autoseal::format_gcode(job, options));
   for (const std::string& line : lines) {
     EXPECT_LE(line.size(), 80u) << line;
@@ -242,6 +242,7 @@ TEST(GcodeProgram, CommentsCannotBreakOutAndLinesFitGrbl) {
     if (line.front() == '(') {
       EXPECT_EQ(line.find(')'), line.size() - 1) << line;
       EXPECT_EQ(line.find('(', 1), std::string::npos) << line;
+      EXPECT_EQ(line.find(';'), std::string::npos) << line;
     }
   }
   std::size_t g0 = 0;

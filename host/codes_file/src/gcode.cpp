@@ -24,12 +24,13 @@ bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
 
-// Printable ASCII without the comment delimiters, so the text cannot end a comment early.
+// Printable ASCII without comment delimiters, so the text cannot end a comment early (';' too: some
+// senders strip `;...` before they look at parentheses).
 std::string comment_text(std::string_view text) {
   std::string out;
   for (const char c : text) {
     const auto byte = static_cast<unsigned char>(c);
-    out += (byte < 0x20 || byte >= 0x7f || c == '(' || c == ')') ? '_' : c;
+    out += (byte < 0x20 || byte >= 0x7f || c == '(' || c == ')' || c == ';') ? '_' : c;
   }
   return out;
 }
@@ -186,7 +187,7 @@ std::string format_gcode(const GcodeJob& job, const GcodeOptions& options) {
   std::string out;
   out += comment_line("autoseal sealpath: a seal path for a GRBL dispensing table");
   out += comment_line("photo: " + (job.source.empty() ? std::string("unknown") : job.source));
-  out += comment_line("units: mm, absolute; G1 feed " + format_plain(options.feed_mm_per_min) + " mm/min");
+  out += comment_line("units: mm, absolute coordinates, G1 feed " + format_plain(options.feed_mm_per_min) + " mm/min");
   if (job.frame == GcodeFrame::kField) {
     out += comment_line("frame: field mm, origin the field's top-left corner, X right, Y up");
     out += comment_line("set work zero X0 Y0 with the nozzle over that corner");

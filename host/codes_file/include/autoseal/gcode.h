@@ -69,7 +69,7 @@ std::string format_gcode_mm(double mm);
 // The whole program: header comments (what, from which photo, units, frame, path, valve), the modal
 // line `G17 G21 G90 G94`, valve off, `G0` to the start, valve on, one `G1` per merged run (F on the
 // first), valve off, `M2`. Z is never moved. Every line is at most 80 characters (GRBL's line
-// buffer); comment text is reduced to printable ASCII without parentheses. Throws GcodeOptionError
+// buffer); comment text is reduced to printable ASCII without ( ) or ;. Throws GcodeOptionError
 // for bad options and std::invalid_argument for a step that is not positive or a path without moves.
 std::string format_gcode(const GcodeJob& job, const GcodeOptions& options);
 
