@@ -47,7 +47,8 @@ gtest_discover_tests(gcode_tests)
 add_executable(sealpath_gcode_tests sealpath_gcode_test.cpp)
 target_link_libraries(sealpath_gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
 target_compile_definitions(sealpath_gcode_tests PRIVATE SEALPATH_EXE="$<TARGET_FILE:sealpath>"
-                           SAMPLE_PHOTO="${CMAKE_SOURCE_DIR}/samples/engine_block.jpg")
+                           SAMPLE_PHOTO="${CMAKE_SOURCE_DIR}/samples/engine_block.jpg"
+                           DOCS_VISION_MD="${CMAKE_SOURCE_DIR}/docs/vision.md")
 add_dependencies(sealpath_gcode_tests sealpath)
 autoseal_warnings(sealpath_gcode_tests)
 gtest_discover_tests(sealpath_gcode_tests)

@@ -242,6 +242,35 @@ TEST_F(SealpathGcode, GcodeAloneIsTheSameProgramAndWritesNoCodesFile) {
   EXPECT_EQ(files, 1u);  // only the first run's codes.txt
 }
 
+// docs/vision.md shows the sample's program (head and tail, "..." between): it is what sealpath writes.
+TEST_F(SealpathGcode, TheDocsExampleIsTheSamplesProgram) {
+  ASSERT_EQ(run(sample() + " --gcode " + p("sample.nc") + " --feed 1200"), 0) << read("stderr");
+  std::ifstream docs(DOCS_VISION_MD);
+  ASSERT_TRUE(docs.good()) << DOCS_VISION_MD;
+  std::vector<std::string> head;
+  std::vector<std::string> tail;
+  bool in_example = false;
+  bool after_gap = false;
+  for (std::string line; std::getline(docs, line);) {
+    if (!in_example && line.rfind("(autoseal sealpath:", 0) == 0) in_example = true;
+    if (!in_example) continue;
+    if (line == "```") break;
+    if (line == "...") {
+      after_gap = true;
+    } else {
+      (after_gap ? tail : head).push_back(line);
+    }
+  }
+  ASSERT_GT(head.size(), 10u);
+  ASSERT_FALSE(tail.empty());
+  std::vector<std::string> program;
+  std::istringstream in(read("sample.nc"));
+  for (std::string line; std::getline(in, line);) program.push_back(line);
+  ASSERT_GT(program.size(), head.size() + tail.size());
+  EXPECT_EQ(std::vector<std::string>(program.begin(), program.begin() + static_cast<long>(head.size())), head);
+  EXPECT_EQ(std::vector<std::string>(program.end() - static_cast<long>(tail.size()), program.end()), tail);
+}
+
 TEST_F(SealpathGcode, ValveWordsAreSelectable) {
   ASSERT_EQ(run(sample() + " --gcode " + p("spindle.nc") + " --feed 600 --valve-on 'm3 s1000' --valve-off M5"), 0)
       << read("stderr");
