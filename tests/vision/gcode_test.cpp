@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "autoseal/gcode.h"
+#include "gcode_interpreter.h"
 
 namespace {
 
@@ -112,6 +113,39 @@ TEST(GcodeMerge, RandomSequencesMatchTheReference) {
       previous_dx = dx;
       previous_dy = dy;
     }
+  }
+}
+
+// The same random sequences through the whole writer and back through the interpreter: one G0 to the
+// start with the valve off, then G1 to each reference point (to 3 decimals) with the valve on.
+TEST(GcodeMerge, RandomProgramsParseBackToTheReferencePoints) {
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    std::mt19937 random(seed);
+    autoseal::GcodeJob job;
+    job.start_mm = {std::uniform_int_distribution<int>(0, 320)(random) * 1.25,
+                    -std::uniform_int_distribution<int>(0, 240)(random) * 1.25};
+    job.step_mm = seed % 3 == 0 ? 0.3 : 1.25;
+    std::string digits;
+    const int length = std::uniform_int_distribution<int>(1, 80)(random);
+    for (int k = 0; k < length; ++k) digits += static_cast<char>('0' + std::uniform_int_distribution<int>(1, seed % 2 ? 3 : 8)(random));
+    job.codes = codes_of(digits);
+    autoseal::GcodeOptions options;
+    options.feed_mm_per_min = 700;
+    const autoseal::test::Program program = autoseal::test::interpret(autoseal::format_gcode(job, options), "M8", "M9");
+    const std::vector<PointXY> expected = corners_of(job.start_mm, job.step_mm, job.codes);
+    ASSERT_EQ(program.motions.size(), expected.size()) << digits;
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      const autoseal::test::Motion& m = program.motions[k];
+      ASSERT_EQ(m.g, k == 0 ? 0 : 1) << digits;
+      ASSERT_EQ(m.valve_on, k != 0) << digits;
+      ASSERT_EQ(m.to.x, std::round(expected[k].x * 1000) / 1000) << digits << " point " << k;
+      ASSERT_EQ(m.to.y, std::round(expected[k].y * 1000) / 1000) << digits << " point " << k;
+      if (k > 0) {
+        ASSERT_EQ(m.feed, 700.0);
+      }
+    }
+    ASSERT_EQ(program.valve_events, (std::vector<std::string>{"off@0", "on@1", "off@" + std::to_string(expected.size())}));
+    ASSERT_TRUE(program.ended && !program.anything_after_end);
   }
 }
 
