@@ -37,3 +37,18 @@ add_executable(vision_real_photo_tests real_photo_test.cpp)
 target_link_libraries(vision_real_photo_tests PRIVATE autoseal_vision GTest::gtest_main)
 autoseal_warnings(vision_real_photo_tests)
 gtest_discover_tests(vision_real_photo_tests)
+
+add_executable(gcode_tests gcode_test.cpp)
+target_link_libraries(gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
+autoseal_warnings(gcode_tests)
+gtest_discover_tests(gcode_tests)
+
+# sealpath --gcode on the bundled sample, the G-code parsed back into the codes file's points.
+add_executable(sealpath_gcode_tests sealpath_gcode_test.cpp)
+target_link_libraries(sealpath_gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
+target_compile_definitions(sealpath_gcode_tests PRIVATE SEALPATH_EXE="$<TARGET_FILE:sealpath>"
+                           SAMPLE_PHOTO="${CMAKE_SOURCE_DIR}/samples/engine_block.jpg"
+                           DOCS_VISION_MD="${CMAKE_SOURCE_DIR}/docs/vision.md")
+add_dependencies(sealpath_gcode_tests sealpath)
+autoseal_warnings(sealpath_gcode_tests)
+gtest_discover_tests(sealpath_gcode_tests)
