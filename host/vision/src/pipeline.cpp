@@ -127,9 +127,16 @@ SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options)
   for (const cv::Point2d& p : result.outline_px) {
     result.outline_mm.push_back(frame.to_mm(p));
   }
+  plan_path(result.outline_mm, options, frame.mm_per_px, result);
+  result.start_px = frame.to_px(result.start_mm);
+  return result;
+}
+
+void plan_path(const std::vector<cv::Point2d>& outline_mm, const SealpathOptions& options, double resolution_mm,
+               SealpathResult& result) {
   result.bead_mm = options.inset_mm > 0.0
-                       ? inset_outline(result.outline_mm, options.inset_mm, std::min(options.step_mm, frame.mm_per_px * 4) / 8.0)
-                       : result.outline_mm;
+                       ? inset_outline(outline_mm, options.inset_mm, std::min(options.step_mm, resolution_mm * 4) / 8.0)
+                       : outline_mm;
   std::vector<LatticePoint> ring = resample_onto_lattice(result.bead_mm, options.step_mm);
   if (ring.size() < 4) {
     throw VisionError(VisionErrorKind::kNoPart, "no part found: the outline is smaller than a few lattice steps");
@@ -137,9 +144,7 @@ SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options)
   result.lattice = orient_from_leftmost(std::move(ring), options.direction);
   result.codes = codes_for_ring(result.lattice);
   result.start_mm = cv::Point2d(result.lattice.front()) * options.step_mm;
-  result.start_px = frame.to_px(result.start_mm);
   result.length_mm = path_length_mm(result.codes, options.step_mm);
-  return result;
 }
 
 CodesFile codes_file_for(const SealpathResult& result, const std::string& source) {

@@ -57,6 +57,14 @@ void validate_options(const SealpathOptions& options);
 // kAmbiguousParts).
 SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options);
 
+// The stages after the outline, on an outline in mm of the frame the lattice is anchored in (the
+// field's in field mode, the machine's with registration and --machine): the inset (flattened to
+// a fraction of `resolution_mm`, the outline's own precision), the step lattice, its orientation
+// and the codes. Fills bead_mm, lattice, codes, start_mm and length_mm of `result`. Throws
+// VisionError(kNoPart) for an outline smaller than a few steps.
+void plan_path(const std::vector<cv::Point2d>& outline_mm, const SealpathOptions& options, double resolution_mm,
+               SealpathResult& result);
+
 // The codes file sealpath writes for `result` (header + codes).
 CodesFile codes_file_for(const SealpathResult& result, const std::string& source);
 
