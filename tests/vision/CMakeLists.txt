@@ -6,9 +6,10 @@ autoseal_warnings(codes_file_tests)
 gtest_discover_tests(codes_file_tests)
 
 # Synthetic photos with known outlines (tests, benchmark, the bundled sample).
-add_library(autoseal_test_scene STATIC scene/scene.cpp)
+# camera_scene: the same through a known camera (K, distortion, pose), the mat and a prism part.
+add_library(autoseal_test_scene STATIC scene/scene.cpp scene/camera_scene.cpp)
 target_include_directories(autoseal_test_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(autoseal_test_scene PUBLIC autoseal_vision)
+target_link_libraries(autoseal_test_scene PUBLIC autoseal_vision autoseal_registration)
 autoseal_warnings(autoseal_test_scene)
 
 add_executable(vision_synthetic_tests synthetic_photo_test.cpp)
@@ -20,6 +21,12 @@ gtest_discover_tests(vision_synthetic_tests DISCOVERY_TIMEOUT 60)
 add_executable(make_sample make_sample.cpp)
 target_link_libraries(make_sample PRIVATE autoseal_test_scene)
 autoseal_warnings(make_sample)
+
+# The camera-scene renderer against its own truth (markers, top outline, walls, chessboards).
+add_executable(camera_scene_tests camera_scene_test.cpp)
+target_link_libraries(camera_scene_tests PRIVATE autoseal_test_scene GTest::gtest_main)
+autoseal_warnings(camera_scene_tests)
+gtest_discover_tests(camera_scene_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(vision_stage_tests stages_test.cpp)
 target_link_libraries(vision_stage_tests PRIVATE autoseal_vision autoseal_test_scene GTest::gtest_main)
