@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #include <opencv2/aruco.hpp>
 
@@ -62,30 +61,75 @@ void paint_grid(cv::Mat& image, double x0, double y0, double x1, double y1, cons
   }
 }
 
-// A field-frame rectangle [x_lo, x_hi] x [y_lo, y_hi] mm in the image's edge coordinates.
-struct EdgeRect {
-  double x0, y0, x1, y1;
-};
-EdgeRect to_edges(double x_lo, double y_lo, double x_hi, double y_hi, double s) {
-  return {(x_lo - FieldMat::kMinX) * s, (FieldMat::kMaxY - y_hi) * s, (x_hi - FieldMat::kMinX) * s,
-          (FieldMat::kMaxY - y_lo) * s};
-}
-
-void paint_rect(cv::Mat& image, double x_lo, double y_lo, double x_hi, double y_hi, double s,
-                unsigned char level) {
-  const EdgeRect e = to_edges(x_lo, y_lo, x_hi, y_hi, s);
-  paint_grid(image, e.x0, e.y0, e.x1, e.y1, cv::Mat(1, 1, CV_8UC1, cv::Scalar(level)));
-}
-
 void check_scale(double px_per_mm) {
   if (!(px_per_mm >= FieldMatDrawing::kMinPxPerMm && px_per_mm <= FieldMatDrawing::kMaxPxPerMm)) {
-    throw std::invalid_argument("field mat resolution " + std::to_string(px_per_mm) +
-                                " px/mm: expected " + std::to_string(FieldMatDrawing::kMinPxPerMm) +
-                                " to " + std::to_string(FieldMatDrawing::kMaxPxPerMm));
+    throw std::invalid_argument("resolution " + std::to_string(px_per_mm) + " px/mm: expected " +
+                                std::to_string(FieldMatDrawing::kMinPxPerMm) + " to " +
+                                std::to_string(FieldMatDrawing::kMaxPxPerMm));
   }
 }
 
+// A field-frame rectangle [x_lo, x_hi] x [y_lo, y_hi] mm as a shape on the mat's page.
+PrintShape mat_shape(double x_lo, double y_lo, double x_hi, double y_hi, cv::Mat levels) {
+  return {x_lo - FieldMat::kMinX, FieldMat::kMaxY - y_hi, x_hi - x_lo, y_hi - y_lo, std::move(levels)};
+}
+
+cv::Mat plain(unsigned char level) { return cv::Mat(1, 1, CV_8UC1, cv::Scalar(level)); }
+
 }  // namespace
+
+cv::Mat rasterize(const PrintLayout& layout, double px_per_mm) {
+  check_scale(px_per_mm);
+  const double s = px_per_mm;
+  cv::Mat image(static_cast<int>(std::lround(layout.height * s)), static_cast<int>(std::lround(layout.width * s)),
+                CV_8UC1, cv::Scalar(layout.background));
+  for (const PrintShape& shape : layout.shapes) {
+    paint_grid(image, shape.x * s, shape.y * s, (shape.x + shape.width) * s, (shape.y + shape.height) * s,
+               shape.levels);
+  }
+  return image;
+}
+
+PrintLayout field_mat_layout() {
+  PrintLayout layout;
+  layout.width = FieldMat::kMaxX - FieldMat::kMinX;
+  layout.height = FieldMat::kMaxY - FieldMat::kMinY;
+  layout.background = FieldMatDrawing::kBackground;
+
+  // The field's border: four strips centred on its edges.
+  const double w = FieldMatDrawing::kBorderLineWidth / 2;
+  const double fx0 = 0.0, fx1 = FieldMat::kFieldWidth, fy0 = -FieldMat::kFieldHeight, fy1 = 0.0;
+  const cv::Mat line = plain(FieldMatDrawing::kBorderLine);
+  layout.shapes.push_back(mat_shape(fx0 - w, fy1 - w, fx1 + w, fy1 + w, line));  // top
+  layout.shapes.push_back(mat_shape(fx0 - w, fy0 - w, fx1 + w, fy0 + w, line));  // bottom
+  layout.shapes.push_back(mat_shape(fx0 - w, fy0 + w, fx0 + w, fy1 - w, line));  // left
+  layout.shapes.push_back(mat_shape(fx1 - w, fy0 + w, fx1 + w, fy1 - w, line));  // right
+
+  const cv::Ptr<cv::aruco::Dictionary> dictionary = cv::aruco::getPredefinedDictionary(
+      static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(FieldMat::kDictionary));
+  const int cells = static_cast<int>(std::lround(FieldMat::kMarkerSide / FieldMat::kMarkerCell));
+  for (int id = 0; id < FieldMat::kMarkerCount; ++id) {
+    const double cx = FieldMat::kMarkerCentre[static_cast<size_t>(id)][0];
+    const double cy = FieldMat::kMarkerCentre[static_cast<size_t>(id)][1];
+    const double m = FieldMat::kMarkerMargin / 2;
+    layout.shapes.push_back(mat_shape(cx - m, cy - m, cx + m, cy + m, plain(FieldMatDrawing::kWhite)));
+    // drawMarker at one pixel per cell gives the marker's cells (row 0 its top, black 0, white 255),
+    // laid over the exact square marker_corners() names.
+    cv::Mat pattern;
+    cv::aruco::drawMarker(dictionary, id, cells, pattern, 1);
+    CV_Assert(pattern.type() == CV_8UC1 && pattern.rows == cells && pattern.cols == cells);
+    cv::Mat levels(cells, cells, CV_8UC1);
+    for (int r = 0; r < cells; ++r) {
+      for (int c = 0; c < cells; ++c) {
+        levels.at<unsigned char>(r, c) =
+            pattern.at<unsigned char>(r, c) > 127 ? FieldMatDrawing::kWhite : FieldMatDrawing::kBlack;
+      }
+    }
+    const std::array<cv::Point3d, 4> corners = marker_corners(id);  // 0 top-left, 2 bottom-right
+    layout.shapes.push_back(mat_shape(corners[0].x, corners[2].y, corners[2].x, corners[0].y, levels));
+  }
+  return layout;
+}
 
 cv::Size field_mat_image_size(double px_per_mm) {
   check_scale(px_per_mm);
@@ -98,41 +142,8 @@ cv::Point2d field_to_mat_pixel(cv::Point2d field_mm, double px_per_mm) {
 }
 
 cv::Mat draw_field_mat(double px_per_mm) {
-  const double s = px_per_mm;
-  cv::Mat image(field_mat_image_size(s), CV_8UC1, cv::Scalar(FieldMatDrawing::kBackground));
-
-  // The field's border: four strips centred on its edges.
-  const double w = FieldMatDrawing::kBorderLineWidth / 2;
-  const double fx0 = 0.0, fx1 = FieldMat::kFieldWidth, fy0 = -FieldMat::kFieldHeight, fy1 = 0.0;
-  paint_rect(image, fx0 - w, fy1 - w, fx1 + w, fy1 + w, s, FieldMatDrawing::kBorderLine);  // top
-  paint_rect(image, fx0 - w, fy0 - w, fx1 + w, fy0 + w, s, FieldMatDrawing::kBorderLine);  // bottom
-  paint_rect(image, fx0 - w, fy0 + w, fx0 + w, fy1 - w, s, FieldMatDrawing::kBorderLine);  // left
-  paint_rect(image, fx1 - w, fy0 + w, fx1 + w, fy1 - w, s, FieldMatDrawing::kBorderLine);  // right
-
-  const cv::Ptr<cv::aruco::Dictionary> dictionary =
-      cv::aruco::getPredefinedDictionary(static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(FieldMat::kDictionary));
-  const int cells = static_cast<int>(std::lround(FieldMat::kMarkerSide / FieldMat::kMarkerCell));
-  for (int id = 0; id < FieldMat::kMarkerCount; ++id) {
-    const double cx = FieldMat::kMarkerCentre[static_cast<size_t>(id)][0];
-    const double cy = FieldMat::kMarkerCentre[static_cast<size_t>(id)][1];
-    const double m = FieldMat::kMarkerMargin / 2;
-    paint_rect(image, cx - m, cy - m, cx + m, cy + m, s, FieldMatDrawing::kWhite);
-    // drawMarker at one pixel per cell gives the marker's cells (row 0 its top, black 0, white 255);
-    // paint_grid scales them to the exact square marker_corners() names.
-    cv::Mat pattern;
-    cv::aruco::drawMarker(dictionary, id, cells, pattern, 1);
-    CV_Assert(pattern.type() == CV_8UC1 && pattern.rows == cells && pattern.cols == cells);
-    cv::Mat levels(cells, cells, CV_8UC1);
-    for (int r = 0; r < cells; ++r) {
-      for (int c = 0; c < cells; ++c) {
-        levels.at<unsigned char>(r, c) =
-            pattern.at<unsigned char>(r, c) > 127 ? FieldMatDrawing::kWhite : FieldMatDrawing::kBlack;
-      }
-    }
-    const std::array<cv::Point3d, 4> corners = marker_corners(id);  // 0 top-left, 2 bottom-right
-    const EdgeRect e = to_edges(corners[0].x, corners[2].y, corners[2].x, corners[0].y, s);
-    paint_grid(image, e.x0, e.y0, e.x1, e.y1, levels);
-  }
+  cv::Mat image = rasterize(field_mat_layout(), px_per_mm);
+  CV_Assert(image.size() == field_mat_image_size(px_per_mm));
   return image;
 }
 

@@ -5,9 +5,31 @@
 #ifndef AUTOSEAL_REGISTRATION_FIELD_MAT_DRAWING_H
 #define AUTOSEAL_REGISTRATION_FIELD_MAT_DRAWING_H
 
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace autoseal::registration {
+
+// A printable sheet as axis-aligned shapes in page millimetres (origin at the sheet's top-left
+// corner, x right, y down, as a printer sees it), painted in order over a background: what the PNG
+// (rasterize) and the PDF (vector shapes) are both drawn from.
+struct PrintShape {
+  double x = 0, y = 0, width = 0, height = 0;  // mm
+  cv::Mat levels;  // CV_8UC1, rows x cols equal cells over the rectangle (row 0 at its top); 1 x 1 = plain
+};
+struct PrintLayout {
+  double width = 0, height = 0;  // mm
+  unsigned char background = 255;
+  std::vector<PrintShape> shapes;
+};
+
+// The layout drawn at `px_per_mm`: round(width * px_per_mm) x round(height * px_per_mm), CV_8UC1; a
+// pixel partly covered by a shape is the area-weighted mean of what covers it.
+cv::Mat rasterize(const PrintLayout& layout, double px_per_mm);
+
+// The field mat as a layout: 500 x 400 mm, page (0, 0) at the field's (-50, +50).
+PrintLayout field_mat_layout();
 
 struct FieldMatDrawing {
   // Grey levels (CV_8UC1): the dark background, the light field border, the markers' white squares
@@ -32,7 +54,7 @@ cv::Size field_mat_image_size(double px_per_mm);
 //   u = (x - FieldMat::kMinX) * px_per_mm - 0.5,  v = (FieldMat::kMaxY - y) * px_per_mm - 0.5
 cv::Point2d field_to_mat_pixel(cv::Point2d field_mm, double px_per_mm);
 
-// The whole 500 x 400 mm mat at `px_per_mm` (in [kMinPxPerMm, kMaxPxPerMm], else
+// The whole 500 x 400 mm mat (field_mat_layout rasterized) at `px_per_mm` (in [kMinPxPerMm, kMaxPxPerMm], else
 // std::invalid_argument): CV_8UC1, field_mat_image_size(px_per_mm); dark background, the field's
 // border as a thin light line, the four DICT_4X4_50 markers upright (top toward +Y) on their white
 // squares, at FieldMat's centres.
