@@ -8,6 +8,7 @@ add_library(autoseal_registration STATIC
   src/table_pose.cpp
   src/plane_view.cpp
   src/machine_placement.cpp
+  src/field_mat_drawing.cpp
 )
 target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -14,3 +14,8 @@ add_executable(machine_placement_tests machine_placement_test.cpp)
 target_link_libraries(machine_placement_tests PRIVATE autoseal_registration GTest::gtest_main)
 autoseal_warnings(machine_placement_tests)
 gtest_discover_tests(machine_placement_tests)
+
+add_executable(field_mat_drawing_tests field_mat_drawing_test.cpp)
+target_link_libraries(field_mat_drawing_tests PRIVATE autoseal_registration GTest::gtest_main)
+autoseal_warnings(field_mat_drawing_tests)
+gtest_discover_tests(field_mat_drawing_tests)
