@@ -9,9 +9,10 @@ add_library(autoseal_registration STATIC
   src/plane_view.cpp
   src/machine_placement.cpp
   src/field_mat_drawing.cpp
+  src/registered_path.cpp
 )
 target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(autoseal_registration PUBLIC autoseal_codes_file opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
+target_link_libraries(autoseal_registration PUBLIC autoseal_vision autoseal_codes_file opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
 target_compile_features(autoseal_registration PUBLIC cxx_std_20)
 autoseal_warnings(autoseal_registration)

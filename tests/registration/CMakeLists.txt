@@ -19,3 +19,9 @@ add_executable(field_mat_drawing_tests field_mat_drawing_test.cpp)
 target_link_libraries(field_mat_drawing_tests PRIVATE autoseal_registration GTest::gtest_main)
 autoseal_warnings(field_mat_drawing_tests)
 gtest_discover_tests(field_mat_drawing_tests)
+
+# The whole registered chain on renders through known cameras (tests/vision/scene/camera_scene.h).
+add_executable(registered_path_tests registered_path_test.cpp)
+target_link_libraries(registered_path_tests PRIVATE autoseal_registration autoseal_test_scene GTest::gtest_main)
+autoseal_warnings(registered_path_tests)
+gtest_discover_tests(registered_path_tests DISCOVERY_TIMEOUT 60)

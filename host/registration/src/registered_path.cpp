@@ -1,0 +1,150 @@
+#include "autoseal/registration/registered_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "autoseal/registration/field_mat.h"
+#include "autoseal/vision/vision_error.h"
+
+namespace autoseal::registration {
+
+namespace {
+
+using vision::VisionError;
+using vision::VisionErrorKind;
+
+// The top-face view is never finer than this (mm per px): the outline finder refines edges to a
+// fraction of a pixel, and a finer view of a 12 MP photo would cost more than the rest of sealpath.
+constexpr double kFinestViewMmPerPx = 0.2;
+constexpr double kCoarsestViewMmPerPx = 2.0;
+// The mat's printed marks (the field's border line, the markers' white squares, their bits) are
+// removed by an opening this wide; the top face is far wider.
+constexpr double kOpeningMm = 6.0;
+// What counts as the top face's lightness: this fraction of the way from the mat's dark level up to
+// the face's median. The side walls, shaded, stay below it.
+constexpr double kFaceThresholdFraction = 0.6;
+
+cv::Mat disc(double diameter_px) {
+  const int d = std::max(3, static_cast<int>(std::lround(diameter_px)) | 1);
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d));
+}
+
+double median_of(const cv::Mat& grey, const cv::Mat& mask) {
+  int hist[256] = {};
+  int count = 0;
+  for (int y = 0; y < grey.rows; ++y) {
+    const uint8_t* g = grey.ptr<uint8_t>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < grey.cols; ++x) {
+      if (m[x]) {
+        ++hist[g[x]];
+        ++count;
+      }
+    }
+  }
+  int seen = 0;
+  for (int v = 0; v < 256; ++v) {
+    seen += hist[v];
+    if (2 * seen >= count) return v;
+  }
+  return 0;
+}
+
+// The largest 8-connected region of a binary mask (0 or 255), holes filled; empty if none.
+cv::Mat largest_region(const cv::Mat& binary) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(binary.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::Mat region = cv::Mat::zeros(binary.size(), CV_8UC1);
+  double best = 0.0;
+  int best_index = -1;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double area = cv::contourArea(contours[i]);
+    if (area > best) {
+      best = area;
+      best_index = static_cast<int>(i);
+    }
+  }
+  if (best_index >= 0) cv::drawContours(region, contours, best_index, cv::Scalar(255), cv::FILLED);
+  return region;
+}
+
+}  // namespace
+
+cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
+  CV_Assert(view_grey.type() == CV_8UC1 && mm_per_px > 0.0);
+  const cv::Mat seen = view_grey > 0;  // pixels whose ray is inside the photo
+  cv::Mat light;
+  cv::threshold(view_grey, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::morphologyEx(light, light, cv::MORPH_OPEN, disc(kOpeningMm / mm_per_px));
+  const cv::Mat face = largest_region(light);
+  if (cv::countNonZero(face) == 0) {
+    throw VisionError(VisionErrorKind::kNoPart, "no part found: nothing on the mat is lighter than the mat");
+  }
+  cv::Mat inner, around;
+  cv::erode(face, inner, disc(3.0 / mm_per_px));
+  cv::dilate(face, around, disc(8.0 / mm_per_px));
+  const double face_level = median_of(view_grey, cv::countNonZero(inner) > 0 ? inner : face);
+  const double mat_level = median_of(view_grey, seen & ~around);
+  const double threshold = mat_level + kFaceThresholdFraction * (face_level - mat_level);
+  // Only what is as light as the face, near the face found: the walls and the mat's marks drop out.
+  cv::Mat as_light = view_grey >= threshold;
+  cv::dilate(face, around, disc(2.0 / mm_per_px));
+  as_light &= around;
+  const cv::Mat top = largest_region(as_light);
+  cv::Mat out(view_grey.size(), CV_8UC1, cv::Scalar(static_cast<int>(std::lround(mat_level))));
+  view_grey.copyTo(out, top);
+  return out;
+}
+
+RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel& camera,
+                                         const RegisteredOptions& options,
+                                         const std::optional<MachinePlacement>& placement) {
+  vision::validate_options(options.path);
+  RegisteredResult result;
+  result.sighting = find_mat_markers(photo);
+  result.fit = fit_table_pose(camera, photo.size(), result.sighting);
+  const double h = options.part_height_mm;
+  if (!std::isfinite(h) || h < 0.0 || h >= result.fit.camera_mm.z) {
+    std::ostringstream message;
+    message << "--part-height " << h << " mm is not between 0 and the camera's height above the table ("
+            << std::lround(result.fit.camera_mm.z) << " mm, from the mat's markers)";
+    throw RegistrationError(RegistrationErrorKind::kBadHeight, message.str());
+  }
+  // The view's scale: about the photo's own at the top face (the camera's distance over its focal
+  // length), within the limits above.
+  const double focal = std::sqrt(camera.camera_matrix(0, 0) * camera.camera_matrix(1, 1));
+  const double native = (result.fit.camera_mm.z - h) / focal;
+  const double field_w = FieldMat::kFieldWidth, field_h = FieldMat::kFieldHeight;
+  const double step = std::clamp(native, kFinestViewMmPerPx, kCoarsestViewMmPerPx);
+  // A whole number of pixels across the field, so that field mode's mm per px is exactly `step'`.
+  const int cols = static_cast<int>(std::lround(field_w / step));
+  result.view_mm_per_px = field_w / cols;
+  const PlaneView view = view_plane(photo, camera, result.fit.pose, {0.0, 0.0},
+                                    {field_w, result.view_mm_per_px * std::round(field_h / result.view_mm_per_px)},
+                                    result.view_mm_per_px, h);
+  cv::Mat grey = view.image;
+  if (grey.channels() != 1) cv::cvtColor(view.image, grey, grey.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  vision::SealpathOptions field_options = options.path;
+  field_options.field = {field_w, result.view_mm_per_px * grey.rows};
+  result.field = vision::run_sealpath(isolate_top_face(grey, result.view_mm_per_px), field_options);
+  // The view is square-on at z = H: its field mode's mm are the field frame's.
+  if (placement) {
+    result.placement = placement;
+    for (const cv::Point2d& p : result.field.outline_mm) result.machine_outline_mm.push_back(placement->to_machine(p));
+    result.machine = result.field;
+    vision::plan_path(result.machine_outline_mm, options.path, result.view_mm_per_px, result.machine);
+    // The start back in the field frame: the inverse rotation of the machine start.
+    const cv::Matx23d& m = placement->field_to_machine;
+    const cv::Point2d d = result.machine.start_mm - cv::Point2d(m(0, 2), m(1, 2));
+    result.start_field_mm = {m(0, 0) * d.x + m(1, 0) * d.y, m(0, 1) * d.x + m(1, 1) * d.y};
+  } else {
+    result.start_field_mm = result.field.start_mm;
+  }
+  result.start_photo_px = project_to_photo(camera, result.fit.pose, cv::Point3d(result.start_field_mm.x, result.start_field_mm.y, h));
+  return result;
+}
+
+}  // namespace autoseal::registration
