@@ -28,6 +28,11 @@ target_link_libraries(camera_scene_tests PRIVATE autoseal_test_scene GTest::gtes
 autoseal_warnings(camera_scene_tests)
 gtest_discover_tests(camera_scene_tests DISCOVERY_TIMEOUT 60)
 
+# Renders a registered sample (a tall part on the mat through a webcam) and its truth (run by hand).
+add_executable(make_registered_sample make_registered_sample.cpp)
+target_link_libraries(make_registered_sample PRIVATE autoseal_test_scene)
+autoseal_warnings(make_registered_sample)
+
 add_executable(vision_stage_tests stages_test.cpp)
 target_link_libraries(vision_stage_tests PRIVATE autoseal_vision autoseal_test_scene GTest::gtest_main)
 autoseal_warnings(vision_stage_tests)

@@ -33,30 +33,8 @@ void save(const std::string& name, const cv::Mat& image) {
   if (dir != nullptr && *dir != '\0') cv::imwrite(std::string(dir) + "/" + name + ".png", image);
 }
 
-// A drawing of the mat by the conventions (dark, the field's border as a light line, the four
-// markers on white squares).
-MatTexture test_mat(double px_per_mm) {
-  MatTexture mat;
-  mat.px_per_mm = px_per_mm;
-  const auto px = [&](double mm) { return static_cast<int>(std::lround(mm * px_per_mm)); };
-  mat.image = cv::Mat(px(400), px(500), CV_8UC1, cv::Scalar(40));
-  const auto at = [&](double x, double y) { return cv::Point(px(x - FieldMat::kMinX), px(FieldMat::kMaxY - y)); };
-  cv::rectangle(mat.image, cv::Rect(at(0, 0), at(400, -300)), cv::Scalar(200), std::max(1, px(1.0)));
-  const cv::Ptr<cv::aruco::Dictionary> dictionary = cv::aruco::getPredefinedDictionary(FieldMat::kDictionary);
-  for (int id = 0; id < FieldMat::kMarkerCount; ++id) {
-    const double cx = FieldMat::kMarkerCentre[static_cast<size_t>(id)][0];
-    const double cy = FieldMat::kMarkerCentre[static_cast<size_t>(id)][1];
-    const double m = FieldMat::kMarkerMargin / 2, h = FieldMat::kMarkerSide / 2;
-    cv::rectangle(mat.image, cv::Rect(at(cx - m, cy + m), at(cx + m, cy - m)), cv::Scalar(255), cv::FILLED);
-    cv::Mat marker;
-    cv::aruco::drawMarker(dictionary, id, px(FieldMat::kMarkerSide), marker, 1);
-    marker.copyTo(mat.image(cv::Rect(at(cx - h, cy + h), marker.size())));
-  }
-  return mat;
-}
-
 const MatTexture& shared_mat() {
-  static const MatTexture mat = test_mat(10.0);
+  static const MatTexture mat = field_mat_texture(10.0);
   return mat;
 }
 

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "autoseal/registration/field_mat.h"
+#include "autoseal/registration/field_mat_drawing.h"
 
 namespace autoseal::scene {
 
@@ -617,6 +618,8 @@ cv::Point3d camera_centre(const TablePose& pose) {
   return {c[0], c[1], c[2]};
 }
 
+MatTexture field_mat_texture(double px_per_mm) { return {registration::draw_field_mat(px_per_mm), px_per_mm}; }
+
 TablePose field_to_camera(const TablePose& table_to_camera, const MatPlacement& mat) {
   const cv::Matx33d r = rotation_of(table_to_camera);
   const cv::Matx33d m = rot_z(radians(mat.rotation_deg));
@@ -722,6 +725,7 @@ CameraScene render_camera_scene(const CameraSceneOptions& o) {
 
   // The mat's picture at the level of detail the pixels need: px per mm on the table from a grid of rays.
   double mm_per_px_min = kInf, mm_per_px_max = 0.0;
+  cv::Point2d table_min(FieldMat::kMinX, FieldMat::kMinY), table_max(FieldMat::kMaxX, FieldMat::kMaxY);
   auto table_point = [&](double u, double v, cv::Point2d& p) {
     const cv::Vec3d d = frame.direction(rays.at(u, v));
     if (d[2] >= -1e-9) return false;
@@ -734,6 +738,8 @@ CameraScene render_camera_scene(const CameraSceneOptions& o) {
       const double u = i * (o.camera.image_size.width - 2) / 16.0, v = j * (o.camera.image_size.height - 2) / 12.0;
       cv::Point2d p, px, py;
       if (!table_point(u, v, p) || !table_point(u + 1, v, px) || !table_point(u, v + 1, py)) continue;
+      table_min = cv::Point2d(std::max(-5000.0, std::min(table_min.x, p.x)), std::max(-5000.0, std::min(table_min.y, p.y)));
+      table_max = cv::Point2d(std::min(5000.0, std::max(table_max.x, p.x)), std::min(5000.0, std::max(table_max.y, p.y)));
       if (p.x < FieldMat::kMinX || p.x > FieldMat::kMaxX || p.y < FieldMat::kMinY || p.y > FieldMat::kMaxY) continue;
       const double a = std::hypot(px.x - p.x, px.y - p.y), b = std::hypot(py.x - p.x, py.y - p.y);
       mm_per_px_min = std::min({mm_per_px_min, a, b});
@@ -741,6 +747,8 @@ CameraScene render_camera_scene(const CameraSceneOptions& o) {
     }
   }
   if (!std::isfinite(mm_per_px_min)) mm_per_px_min = mm_per_px_max = 1.0;
+  const NoiseField table_noise(cv::Rect2d(table_min.x, table_min.y, table_max.x - table_min.x, table_max.y - table_min.y),
+                               std::max(1.0, std::max(table_max.x - table_min.x, table_max.y - table_min.y) / 2000.0), 40.0, 4.0, rng);
   MatLevel mat;
   if (o.mat.image.channels() == 3) {
     cv::cvtColor(o.mat.image, mat.grey, cv::COLOR_BGR2GRAY);
@@ -763,8 +771,6 @@ CameraScene render_camera_scene(const CameraSceneOptions& o) {
     cv::dilate(mat.detail, mat.detail, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1)));
   }
 
-  const double cos_mat = std::cos(radians(o.mat_placement.rotation_deg));
-  const double sin_mat = std::sin(radians(o.mat_placement.rotation_deg));
   const cv::Point2d light_xy = cv::Point2d(-1.0, 1.0) / std::sqrt(2.0);  // key light from the upper left
   const PrismPart* part = has_part ? &*o.part : nullptr;
   const cv::Vec3d c = frame.centre;
@@ -786,10 +792,8 @@ CameraScene render_camera_scene(const CameraSceneOptions& o) {
       // Printed black is not black and white paper not 255 in a photo.
       return {static_cast<float>(18.0 + t * 0.82), kIdMat, mat.detail.at<uchar>(dj, di) != 0};
     }
-    // The table: a faint grain in table coordinates.
-    const double tx = cos_mat * x - sin_mat * y, ty = sin_mat * x + cos_mat * y;
-    const double grain = 0.025 * std::sin(tx / 3.1 + 2.0 * std::sin(ty / 41.0)) + 0.015 * std::sin(tx / 1.3 + ty / 57.0);
-    return {static_cast<float>(o.table_level * (1.0 + grain)), kIdTable, false};
+    // The table: a faint mottle.
+    return {static_cast<float>(o.table_level * (1.0 + 0.02 * table_noise.at(x, y))), kIdTable, false};
   };
 
   auto shade = [&](cv::Point2d n) -> Sample {

@@ -57,6 +57,9 @@ struct MatTexture {
   double px_per_mm = 0.0;
 };
 
+// The printed mat (registration::draw_field_mat, the one sealcal prints) as a texture.
+MatTexture field_mat_texture(double px_per_mm);
+
 // A bore in the top face, drawn flat: a dark disc with a bright chamfer ring.
 struct Bore {
   cv::Point2d centre_mm;
