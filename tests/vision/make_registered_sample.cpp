@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "autoseal/registration/field_mat.h"
 #include "scene/camera_scene.h"
 #include "scene/scene.h"
 
@@ -69,6 +70,18 @@ int main(int argc, char** argv) {
   options.noise_sigma = 2.5;
   options.seed = 2026;
   const CameraScene scene = render_camera_scene(options);
+  // Every marker corner must be seen on the mat, not hidden by the part.
+  for (int id = 0; id < autoseal::registration::FieldMat::kMarkerCount; ++id) {
+    const auto corners = autoseal::registration::marker_corners(id);
+    for (const cv::Point2d& q : project_points(camera, scene.field_to_camera, {corners.begin(), corners.end()})) {
+      const cv::Point px(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+      if (!cv::Rect(0, 0, camera.image_size.width, camera.image_size.height).contains(px) ||
+          scene.surface.at<uchar>(px) != static_cast<uchar>(Surface::kMat)) {
+        std::fprintf(stderr, "make_registered_sample: marker %d is not fully in sight\n", id);
+        return 1;
+      }
+    }
+  }
   if (!write_jpeg(dir / "photo.jpg", scene.image, 90)) {
     std::fprintf(stderr, "make_registered_sample: cannot write %s\n", (dir / "photo.jpg").c_str());
     return 1;
@@ -137,6 +150,10 @@ int main(int argc, char** argv) {
         render_chessboard_view(camera, board_pose_in_view(camera, board, v.at, v.distance, v.tilt_x, v.tilt_y, v.roll), board);
     char name[32];
     std::snprintf(name, sizeof name, "board_%02d.jpg", ++n);
+    if (!view.all_visible) {
+      std::fprintf(stderr, "make_registered_sample: %s would not show every inner corner\n", name);
+      return 1;
+    }
     if (!write_jpeg(dir / "calibration" / name, view.image, 90)) {
       std::fprintf(stderr, "make_registered_sample: cannot write %s\n", (dir / "calibration" / name).c_str());
       return 1;
