@@ -145,6 +145,27 @@ TEST_F(CodesFileTest, BadHeaderValuesNameTheValue) {
   expect_error_at("# mm_per_px: 1.2.5\n3\n", 1, 14, "expected a number");
 }
 
+TEST_F(CodesFileTest, RegistrationHeadersRoundTripAndAreChecked) {
+  CodesFile written = sample_file();
+  written.start_machine_mm = PointXY{67.5, 262.5};
+  written.frame = PathFrame::kMachine;
+  written.registration = "mat-aruco";
+  written.part_height_mm = 150;
+  written.camera_rms_px = 0.31;
+  written.fiducial_rms_px = 0.12;
+  const CodesFile read = parse_codes_file(format_codes_file(written), "mem");
+  EXPECT_EQ(read.frame, PathFrame::kMachine);
+  EXPECT_EQ(read.registration, "mat-aruco");
+  EXPECT_EQ(read.part_height_mm, 150.0);
+  EXPECT_EQ(read.camera_rms_px, 0.31);
+  EXPECT_EQ(read.fiducial_rms_px, 0.12);
+  EXPECT_TRUE(read.other_header.empty());
+  expect_error_at("# frame: table\n3\n", 1, 10, "'field' or 'machine'");
+  expect_error_at("# part_height_mm: -5\n3\n", 1, 19, "value >= 0 for 'part_height_mm'");
+  expect_error_at("# fiducial_rms_px: x\n3\n", 1, 20, "expected a number");
+  expect_error_at("# frame: machine\n3\n", 0, 0, "no 'start_machine_mm'");
+}
+
 TEST_F(CodesFileTest, UnknownHeadersAndProseCommentsAreKept) {
   const CodesFile file = parse_codes_file("# made by hand\n# operator: ana\n4\n8\n", "mem");
   ASSERT_EQ(file.other_header.size(), 1u);

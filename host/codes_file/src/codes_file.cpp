@@ -162,6 +162,23 @@ void parse_header_line(std::string_view line, std::size_t line_number, const std
     if (*out.length_mm < 0.0) {
       parser.fail("expected a length >= 0 for 'length_mm', found " + quoted(value));
     }
+  } else if (key == "frame") {
+    if (value == "field") {
+      out.frame = PathFrame::kField;
+    } else if (value == "machine") {
+      out.frame = PathFrame::kMachine;
+    } else {
+      parser.fail("expected 'field' or 'machine' for 'frame', found " + quoted(value));
+    }
+  } else if (key == "registration") {
+    out.registration = std::string(value);
+  } else if (key == "part_height_mm" || key == "camera_rms_px" || key == "fiducial_rms_px") {
+    const double number = parser.number(key, value, false);
+    if (number < 0.0) {
+      parser.fail("expected a value >= 0 for '" + std::string(key) + "', found " + quoted(value));
+    }
+    (key == "part_height_mm" ? out.part_height_mm : key == "camera_rms_px" ? out.camera_rms_px : out.fiducial_rms_px) =
+        number;
   } else {
     out.other_header.emplace_back(std::string(key), std::string(value));
   }
@@ -172,6 +189,8 @@ void parse_header_line(std::string_view line, std::size_t line_number, const std
 std::string_view to_string(PathDirection direction) {
   return direction == PathDirection::kClockwise ? "cw" : "ccw";
 }
+
+std::string_view to_string(PathFrame frame) { return frame == PathFrame::kField ? "field" : "machine"; }
 
 CodesFileError::CodesFileError(std::string file, std::size_t line, std::size_t column,
                                const std::string& problem)
@@ -233,6 +252,11 @@ CodesFile parse_codes_file(std::string_view text, std::string_view file_name) {
     throw CodesFileError(file, count_line, 0,
                          "header says count " + std::to_string(*out.count) + " but the file holds " +
                              std::to_string(out.codes.size()) + " codes");
+  }
+  if (out.frame == PathFrame::kMachine && !out.start_machine_mm) {
+    throw CodesFileError(file, 0, 0,
+                         "header says 'frame: machine' but has no 'start_machine_mm': the codes are on the machine's "
+                         "lattice and need their start in machine mm");
   }
   return out;
 }
@@ -309,6 +333,21 @@ std::string format_codes_file(const CodesFile& file) {
   out << "# count: " << file.codes.size() << '\n';
   if (file.length_mm) {
     out << "# length_mm: " << format_number(*file.length_mm) << '\n';
+  }
+  if (file.frame) {
+    out << "# frame: " << to_string(*file.frame) << '\n';
+  }
+  if (file.registration) {
+    out << "# registration: " << header_safe(*file.registration) << '\n';
+  }
+  if (file.part_height_mm) {
+    out << "# part_height_mm: " << format_number(*file.part_height_mm) << '\n';
+  }
+  if (file.camera_rms_px) {
+    out << "# camera_rms_px: " << format_number(*file.camera_rms_px) << '\n';
+  }
+  if (file.fiducial_rms_px) {
+    out << "# fiducial_rms_px: " << format_number(*file.fiducial_rms_px) << '\n';
   }
   for (const auto& [key, value] : file.other_header) {
     if (key.empty() || key.find_first_of(" \t:\r\n") != std::string::npos) {

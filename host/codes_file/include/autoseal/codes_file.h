@@ -31,6 +31,14 @@ enum class PathDirection { kClockwise, kCounterClockwise };
 // "cw" / "ccw".
 std::string_view to_string(PathDirection direction);
 
+// The frame the codes' lattice is anchored in (`frame:`): the field's (field mode, or registration
+// without the mat's place on the machine) or the machine's (registration with machine.yml: the
+// lattice anchored at machine zero, and start_machine_mm is then required).
+enum class PathFrame { kField, kMachine };
+
+// "field" / "machine".
+std::string_view to_string(PathFrame frame);
+
 struct CodesFile {
   // Header fields; all empty when the file was in the bare form. `format` is "autoseal-codes 1".
   std::optional<std::string> format;
@@ -45,6 +53,13 @@ struct CodesFile {
   std::optional<PathDirection> direction;
   std::optional<std::size_t> count;  // as read; the writer always writes codes.size()
   std::optional<double> length_mm;
+  // Registration (sealpath --camera): the frame, how the photo was tied to the table
+  // (`registration: mat-aruco`), the part's height and the fits' RMS errors in pixels.
+  std::optional<PathFrame> frame;
+  std::optional<std::string> registration;
+  std::optional<double> part_height_mm;
+  std::optional<double> camera_rms_px;
+  std::optional<double> fiducial_rms_px;
   // `# key: value` lines with keys this version does not know, in file order (kept, not interpreted).
   std::vector<std::pair<std::string, std::string>> other_header;
   std::vector<DirectionCode> codes;
@@ -68,7 +83,8 @@ class CodesFileError : public std::runtime_error {
 };
 
 // Parses the text of a codes file; `file_name` is only used in error messages. Throws CodesFileError
-// for a bad code or header value, a header `count` that disagrees with the codes, or no codes at all.
+// for a bad code or header value, a header `count` that disagrees with the codes, `frame: machine`
+// without `start_machine_mm`, or no codes at all.
 CodesFile parse_codes_file(std::string_view text, std::string_view file_name);
 
 // Reads and parses `path`; throws CodesFileError (also when the file cannot be opened or read).
