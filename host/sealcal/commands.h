@@ -23,6 +23,9 @@ enum ExitCode : int {
 using Command = std::function<int()>;
 using AddCommand = void (*)(CLI::App& app, Command& run);
 
+void add_mat_command(CLI::App& app, Command& run);    // mat_command.cpp
+void add_board_command(CLI::App& app, Command& run);  // board_command.cpp
+
 }  // namespace autoseal::sealcal
 
 #endif  // AUTOSEAL_SEALCAL_COMMANDS_H
