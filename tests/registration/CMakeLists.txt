@@ -4,10 +4,13 @@ target_link_libraries(field_mat_drawing_tests PRIVATE autoseal_registration GTes
 autoseal_warnings(field_mat_drawing_tests)
 gtest_discover_tests(field_mat_drawing_tests)
 
-# sealcal mat / board as a subprocess (zlib's crc32 checks the PNG's pHYs chunk independently).
+# sealcal mat / board as a subprocess: zlib's crc32 checks the PNG's pHYs chunk independently,
+# poppler renders the PDFs back.
 find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(POPPLER_CPP REQUIRED IMPORTED_TARGET poppler-cpp)
 add_executable(sealcal_print_tests sealcal_print_test.cpp)
-target_link_libraries(sealcal_print_tests PRIVATE autoseal_registration ZLIB::ZLIB GTest::gtest_main)
+target_link_libraries(sealcal_print_tests PRIVATE autoseal_registration ZLIB::ZLIB PkgConfig::POPPLER_CPP GTest::gtest_main)
 target_compile_definitions(sealcal_print_tests PRIVATE SEALCAL_EXE="$<TARGET_FILE:sealcal>")
 add_dependencies(sealcal_print_tests sealcal)
 autoseal_warnings(sealcal_print_tests)

@@ -1,6 +1,7 @@
 // `sealcal mat` and `sealcal board`, run as the user runs them: the PNG's pHYs and pixel size give
 // the true size, the PDF's pages are the true size (whole, or A4/A3 tiles), the printed markers and
-// chessboard are found where they should be, and bad input exits 2 (a failed write 7), leaving nothing.
+// chessboard are found where they should be (in the PDFs too, rendered back by poppler: the tiles
+// put together are the mat), and bad input exits 2 (a failed write 7), leaving nothing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <regex>
 #include <string>
 #include <sys/wait.h>
@@ -18,6 +20,9 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <poppler/cpp/poppler-document.h>
+#include <poppler/cpp/poppler-page-renderer.h>
+#include <poppler/cpp/poppler-page.h>
 #include <zlib.h>
 
 #include "autoseal/registration/field_mat.h"
@@ -297,6 +302,121 @@ TEST_F(SealcalPrint, RefusedRunLeavesTheEarlierFileAsItWas) {
   const std::string before = read("mat.pdf");
   EXPECT_EQ(run("mat -o " + p("mat.pdf") + " --tile a5"), 2);
   EXPECT_EQ(read("mat.pdf"), before);
+}
+
+// A PDF page rendered back (poppler) at `px_per_mm`, grey, and its MediaBox in points.
+struct RenderedPage {
+  cv::Mat image;
+  double width_pt = 0, height_pt = 0;
+};
+std::vector<RenderedPage> render_pdf(const std::string& path, double px_per_mm) {
+  std::vector<RenderedPage> pages;
+  std::unique_ptr<poppler::document> doc(poppler::document::load_from_file(path));
+  if (!doc) return pages;
+  poppler::page_renderer renderer;
+  renderer.set_render_hint(poppler::page_renderer::antialiasing, true);
+  renderer.set_image_format(poppler::image::format_gray8);
+  for (int i = 0; i < doc->pages(); ++i) {
+    std::unique_ptr<poppler::page> page(doc->create_page(i));
+    const poppler::rectf box = page->page_rect(poppler::media_box);
+    poppler::image image = renderer.render_page(page.get(), px_per_mm * 25.4, px_per_mm * 25.4);
+    EXPECT_EQ(image.format(), poppler::image::format_gray8);
+    const cv::Mat view(image.height(), image.width(), CV_8UC1, image.data(), static_cast<size_t>(image.bytes_per_row()));
+    pages.push_back({view.clone(), box.width(), box.height()});
+  }
+  return pages;
+}
+
+// How far a printed region is from the mat's drawing: the mean grey difference and the share of
+// pixels off by more than a quarter of the range (edge pixels differ by the renderers' rounding).
+void expect_same_picture(const cv::Mat& printed, const cv::Mat& drawn, const std::string& what) {
+  ASSERT_EQ(printed.size(), drawn.size()) << what;
+  cv::Mat diff;
+  cv::absdiff(printed, drawn, diff);
+  EXPECT_LT(cv::mean(diff)[0], 1.0) << what;
+  EXPECT_LT(cv::countNonZero(diff > 64), static_cast<int>(diff.total() / 1000)) << what;
+}
+
+constexpr double kRenderPxPerMm = 4.0;
+
+TEST_F(SealcalPrint, MatPdfRenderedBackIsTheMatWithItsMarkers) {
+  ASSERT_EQ(run("mat -o " + p("mat.pdf")), 0) << read("stderr");
+  const std::vector<RenderedPage> pages = render_pdf(p("mat.pdf"), kRenderPxPerMm);
+  ASSERT_EQ(pages.size(), 1u);
+  EXPECT_NEAR(pages[0].width_pt, 500 * kPtPerMm, 0.01);
+  EXPECT_NEAR(pages[0].height_pt, 400 * kPtPerMm, 0.01);
+  const cv::Mat drawn = reg::draw_field_mat(kRenderPxPerMm);
+  ASSERT_GE(pages[0].image.cols, drawn.cols);
+  ASSERT_GE(pages[0].image.rows, drawn.rows);
+  const cv::Mat printed = pages[0].image(cv::Rect(0, 0, drawn.cols, drawn.rows));
+  expect_same_picture(printed, drawn, "mat.pdf");
+
+  auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  params->minMarkerDistanceRate = 0.025;
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(printed, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), corners, ids, params);
+  std::vector<int> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_EQ(sorted, (std::vector<int>{0, 1, 2, 3}));
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const auto expected = reg::marker_corners(ids[k]);
+    for (size_t c = 0; c < 4; ++c) {
+      const cv::Point2d want = reg::field_to_mat_pixel({expected[c].x, expected[c].y}, kRenderPxPerMm);
+      EXPECT_NEAR(corners[k][c].x, want.x, 0.5) << "id " << ids[k] << " corner " << c;
+      EXPECT_NEAR(corners[k][c].y, want.y, 0.5) << "id " << ids[k] << " corner " << c;
+    }
+  }
+}
+
+// Each page prints the mat's region [x, x + w] x [y, y + h] (mat mm from its top-left corner) in its
+// area 10 mm inside the paper's edges; the margins are blank but for the marks and the label.
+void expect_tiles(const std::vector<RenderedPage>& pages, double w, double h, const std::vector<double>& xs,
+                  const std::vector<double>& ys) {
+  ASSERT_EQ(pages.size(), xs.size() * ys.size());
+  const cv::Mat mat = reg::draw_field_mat(kRenderPxPerMm);
+  const double s = kRenderPxPerMm;
+  const cv::Rect area(static_cast<int>(10 * s), static_cast<int>(10 * s), static_cast<int>(w * s), static_cast<int>(h * s));
+  size_t index = 0;
+  for (size_t r = 0; r < ys.size(); ++r) {
+    for (size_t c = 0; c < xs.size(); ++c, ++index) {
+      const std::string what = "page r" + std::to_string(r + 1) + "c" + std::to_string(c + 1);
+      const cv::Mat& page = pages[index].image;
+      const cv::Rect region(static_cast<int>(xs[c] * s), static_cast<int>(ys[r] * s), area.width, area.height);
+      expect_same_picture(page(area), mat(region), what);
+      cv::Mat margin = page.clone();
+      margin(area).setTo(255);
+      EXPECT_GT(cv::mean(margin)[0], 250.0) << what << ": the margin is not blank";
+      EXPECT_LT(cv::mean(margin)[0], 255.0) << what << ": no marks in the margin";
+    }
+  }
+}
+
+// A4 portrait: 190 x 277 mm printed a page; 3 columns at x = 0, 155, 310 (35 mm overlap) and 2 rows
+// at y = 0, 123 (154 mm overlap) cover the 500 x 400 mm mat.
+TEST_F(SealcalPrint, MatTiledOnA4PutTogetherIsTheMat) {
+  ASSERT_EQ(run("mat -o " + p("a4.pdf") + " --tile a4"), 0) << read("stderr");
+  const std::vector<RenderedPage> pages = render_pdf(p("a4.pdf"), kRenderPxPerMm);
+  for (const RenderedPage& page : pages) {
+    EXPECT_NEAR(page.width_pt, 210 * kPtPerMm, 0.01);
+    EXPECT_NEAR(page.height_pt, 297 * kPtPerMm, 0.01);
+  }
+  expect_tiles(pages, 190, 277, {0, 155, 310}, {0, 123});
+}
+
+// A3 portrait: 277 x 400 mm printed a page, 2 columns at x = 0 and 223 (54 mm overlap).
+TEST_F(SealcalPrint, MatTiledOnA3PutTogetherIsTheMat) {
+  ASSERT_EQ(run("mat -o " + p("a3.pdf") + " --tile a3"), 0) << read("stderr");
+  const std::vector<RenderedPage> pages = render_pdf(p("a3.pdf"), kRenderPxPerMm);
+  expect_tiles(pages, 277, 400, {0, 223}, {0});
+}
+
+TEST_F(SealcalPrint, BoardPdfRenderedBackIsA9By6ChessboardOf25MmSquares) {
+  ASSERT_EQ(run("board -o " + p("board.pdf")), 0) << read("stderr");
+  const std::vector<RenderedPage> pages = render_pdf(p("board.pdf"), kRenderPxPerMm);
+  ASSERT_EQ(pages.size(), 1u);
+  expect_board(pages[0].image, kRenderPxPerMm, 9, 6, 25.0);
 }
 
 }  // namespace
