@@ -92,6 +92,7 @@ void add_board_command(CLI::App& app, Command& run) {
   sub->add_option("--square", options->square, "square side, mm (default 25)")->check(CLI::Range(5.0, 100.0));
   CLI::Option* dpi = sub->add_option("--dpi", options->dpi, "PNG resolution, dots per inch (default 300)")
                          ->check(CLI::Range(kMinDpi, kMaxDpi));
+  sub->footer(kPrintExitCodesHelp);
   sub->callback([options, dpi, &run] { run = [options, dpi] { return run_board(*options, dpi->count() > 0); }; });
 }
 

@@ -74,6 +74,7 @@ void add_mat_command(CLI::App& app, Command& run) {
   sub->add_option("--tile", options->tile,
                   "split the PDF over A4 or A3 pages (overlapping, with cut marks and page labels)")
       ->check(CLI::IsMember({"a4", "a3"}, CLI::ignore_case));
+  sub->footer(kPrintExitCodesHelp);
   sub->callback([options, dpi, &run] { run = [options, dpi] { return run_mat(*options, dpi->count() > 0); }; });
 }
 

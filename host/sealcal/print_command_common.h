@@ -17,6 +17,12 @@ namespace autoseal::sealcal {
 
 enum class PrintFormat { kPng, kPdf };
 
+inline constexpr const char* kPrintExitCodesHelp =
+    "Exit codes:\n"
+    "  0  written\n"
+    "  2  usage: a bad option, or an output name not ending in .png or .pdf (nothing written)\n"
+    "  7  cannot write the output (nothing left behind)";
+
 // The format named by the output's extension (.png or .pdf, any case), or nothing.
 inline std::optional<PrintFormat> print_format(const std::filesystem::path& path) {
   std::string ext = path.extension().string();

@@ -285,6 +285,16 @@ TEST_F(SealcalPrint, BadInputExits2AndWritesNothing) {
   }
 }
 
+TEST_F(SealcalPrint, HelpDocumentsTheExitCodes) {
+  for (const char* command : {"mat", "board"}) {
+    EXPECT_EQ(run(std::string(command) + " --help"), 0);
+    const std::string out = read("stdout");
+    for (const char* line : {"0  written", "2  usage", "7  cannot write"}) {
+      EXPECT_NE(out.find(line), std::string::npos) << command << ": " << line;
+    }
+  }
+}
+
 TEST_F(SealcalPrint, UnwritableOutputExits7AndLeavesNothing) {
   EXPECT_EQ(run("mat -o " + p("no/such/dir/mat.png")), 7);
   EXPECT_NE(read("stderr").find("no/such/dir/mat.png"), std::string::npos) << read("stderr");
