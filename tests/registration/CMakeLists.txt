@@ -25,3 +25,15 @@ add_executable(registered_path_tests registered_path_test.cpp)
 target_link_libraries(registered_path_tests PRIVATE autoseal_registration autoseal_test_scene GTest::gtest_main)
 autoseal_warnings(registered_path_tests)
 gtest_discover_tests(registered_path_tests DISCOVERY_TIMEOUT 60)
+
+# sealcal mat / board as a subprocess: zlib's crc32 checks the PNG's pHYs chunk independently,
+# poppler renders the PDFs back.
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(POPPLER_CPP REQUIRED IMPORTED_TARGET poppler-cpp)
+add_executable(sealcal_print_tests sealcal_print_test.cpp)
+target_link_libraries(sealcal_print_tests PRIVATE autoseal_registration ZLIB::ZLIB PkgConfig::POPPLER_CPP GTest::gtest_main)
+target_compile_definitions(sealcal_print_tests PRIVATE SEALCAL_EXE="$<TARGET_FILE:sealcal>")
+add_dependencies(sealcal_print_tests sealcal)
+autoseal_warnings(sealcal_print_tests)
+gtest_discover_tests(sealcal_print_tests)
