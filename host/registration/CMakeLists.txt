@@ -10,6 +10,7 @@ add_library(autoseal_registration STATIC
   src/machine_placement.cpp
   src/field_mat_drawing.cpp
   src/registered_path.cpp
+  src/registered_overlay.cpp
 )
 target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -116,7 +116,7 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
   // The view's scale: about the photo's own at the top face (the camera's distance over its focal
   // length), within the limits above.
   const double focal = std::sqrt(camera.camera_matrix(0, 0) * camera.camera_matrix(1, 1));
-  const double native = (result.fit.camera_mm.z - h) / focal;
+  const double native = (result.fit.camera_mm.z - h) / focal / 2;
   const double field_w = FieldMat::kFieldWidth, field_h = FieldMat::kFieldHeight;
   const double step = std::clamp(native, kFinestViewMmPerPx, kCoarsestViewMmPerPx);
   // A whole number of pixels across the field, so that field mode's mm per px is exactly `step'`.
@@ -136,10 +136,7 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
     for (const cv::Point2d& p : result.field.outline_mm) result.machine_outline_mm.push_back(placement->to_machine(p));
     result.machine = result.field;
     vision::plan_path(result.machine_outline_mm, options.path, result.view_mm_per_px, result.machine);
-    // The start back in the field frame: the inverse rotation of the machine start.
-    const cv::Matx23d& m = placement->field_to_machine;
-    const cv::Point2d d = result.machine.start_mm - cv::Point2d(m(0, 2), m(1, 2));
-    result.start_field_mm = {m(0, 0) * d.x + m(1, 0) * d.y, m(0, 1) * d.x + m(1, 1) * d.y};
+    result.start_field_mm = placement->to_field(result.machine.start_mm);
   } else {
     result.start_field_mm = result.field.start_mm;
   }

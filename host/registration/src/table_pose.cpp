@@ -66,6 +66,9 @@ MatSighting find_mat_markers(const cv::Mat& photo) {
   const cv::Ptr<cv::aruco::Dictionary> dictionary =
       cv::aruco::getPredefinedDictionary(static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(FieldMat::kDictionary));
   const cv::Ptr<cv::aruco::DetectorParameters> parameters = cv::aruco::DetectorParameters::create();
+  // The white square's edge is 5 mm outside the marker's, 0.035 of its perimeter: with OpenCV's
+  // default 0.05 the two count as one candidate and the white one is kept, losing the marker.
+  parameters->minMarkerDistanceRate = 0.025;
   std::vector<int> ids;
   std::vector<std::vector<cv::Point2f>> corners;
   cv::aruco::detectMarkers(search, dictionary, corners, ids, parameters);

@@ -37,6 +37,12 @@ struct MachinePlacement {
     const cv::Matx23d& m = field_to_machine;
     return {m(0, 0) * field_mm.x + m(0, 1) * field_mm.y + m(0, 2), m(1, 0) * field_mm.x + m(1, 1) * field_mm.y + m(1, 2)};
   }
+  // The inverse: R^T (machine - t).
+  cv::Point2d to_field(const cv::Point2d& machine_mm) const {
+    const cv::Matx23d& m = field_to_machine;
+    const cv::Point2d d(machine_mm.x - m(0, 2), machine_mm.y - m(1, 2));
+    return {m(0, 0) * d.x + m(1, 0) * d.y, m(0, 1) * d.x + m(1, 1) * d.y};
+  }
 };
 
 // Why a fit or a machine.yml was refused; what() says which point, key or limit.
