@@ -5,9 +5,12 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 
 add_library(autoseal_registration STATIC
   src/field_mat.cpp
+  src/camera_file.cpp
+  src/calibration.cpp
 )
 target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(autoseal_registration PUBLIC autoseal_codes_file)  # atomic_write.h: camera.yml written atomically, OutputFileError
 target_link_libraries(autoseal_registration PUBLIC opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
 target_compile_features(autoseal_registration PUBLIC cxx_std_20)
 autoseal_warnings(autoseal_registration)

@@ -5,6 +5,10 @@ find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(sealcal
   main.cpp
+  camera_command.cpp
 )
 target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
 autoseal_warnings(sealcal)
+# GCC 12 reports a false null dereference inside CLI11's string splitting (as sealsim notes); every
+# sealcal file includes CLI11 through commands.h.
+target_compile_options(sealcal PRIVATE -Wno-null-dereference)

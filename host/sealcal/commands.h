@@ -23,6 +23,8 @@ enum ExitCode : int {
 using Command = std::function<int()>;
 using AddCommand = void (*)(CLI::App& app, Command& run);
 
+void add_camera_command(CLI::App& app, Command& run);  // camera_command.cpp
+
 }  // namespace autoseal::sealcal
 
 #endif  // AUTOSEAL_SEALCAL_COMMANDS_H
