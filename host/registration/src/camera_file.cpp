@@ -120,6 +120,15 @@ class Reader {
     const cv::FileNode n = node(key, true);
     cv::Mat m;
     if (n.isMap() && !n["rows"].empty() && !n["cols"].empty() && !n["dt"].empty() && !n["data"].empty()) {
+      const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+      if (rows.isInt() && cols.isInt() && data.isSeq() && n["dt"].isString() &&
+          static_cast<std::string>(n["dt"]).size() == 1 &&
+          static_cast<size_t>(static_cast<int>(rows)) * static_cast<size_t>(static_cast<int>(cols)) != data.size()) {
+        throw CameraFileError(path_, key,
+                              "expected rows x cols numbers in data, found " + std::to_string(static_cast<int>(rows)) +
+                                  " x " + std::to_string(static_cast<int>(cols)) + " with " + std::to_string(data.size()) +
+                                  " numbers");
+      }
       try {
         n >> m;
       } catch (const cv::Exception& e) {
