@@ -2,6 +2,8 @@
 // rendered through a known camera; the views it drops and the calibrations it refuses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -233,6 +235,39 @@ TEST(SyntheticViews, RecoverTheKnownCamera) {
   std::printf("recovered fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px, coverage %.2f\n", k(0, 0), k(1, 1), k(0, 2), k(1, 2),
               c.model.avg_reprojection_error, c.coverage);
   if (std::getenv("AUTOSEAL_KEEP_RENDERS") == nullptr) fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// Photos over 1600 px are searched shrunk and the corners refined on the full photo: they must still
+// land on the true corners.
+TEST(SyntheticViews, CornersOfALargePhotoAreRefinedOnTheFullPhoto) {
+  autoseal::test::ChessboardCamera camera;
+  camera.camera_matrix = cv::Matx33d(2900.0, 0, 1610.0, 0, 2900.0, 1195.0, 0, 0, 1);
+  camera.distortion = (cv::Mat_<double>(1, 5) << -0.12, 0.03, 0, 0, 0);
+  camera.image_size = cv::Size(3200, 2400);
+  const autoseal::test::ChessboardSpec spec;
+  const autoseal::test::ChessboardPose pose = autoseal::test::board_pose(spec, {80, -40, 900}, 25, 15, 5);
+  const fs::path file = fs::temp_directory_path() / ("large_view_" + std::to_string(::getpid()) + ".png");
+  ASSERT_TRUE(cv::imwrite(file.string(), autoseal::test::render_chessboard(camera, pose, spec, 2)));
+  const std::vector<CalibrationView> views = find_board_views({file}, BoardOptions{});
+  fs::remove(file);
+  ASSERT_TRUE(views[0].used) << views[0].dropped_because;
+  std::vector<cv::Point2f> truth;
+  cv::projectPoints(board_object_points(BoardOptions{}), pose.rvec, pose.tvec, camera.camera_matrix, camera.distortion, truth);
+  std::vector<cv::Point2f> found = views[0].corners;
+  // The board is symmetric under a half turn: SB may number it from the other end.
+  if (cv::norm(found.front() - truth.front()) > cv::norm(found.back() - truth.front())) std::reverse(found.begin(), found.end());
+  double sum = 0, worst = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const double e = cv::norm(found[i] - truth[i]);
+    sum += e * e;
+    worst = std::max(worst, e);
+  }
+  EXPECT_LT(std::sqrt(sum / static_cast<double>(truth.size())), 0.25);
+  EXPECT_LT(worst, 0.5);
 }
 
 }  // namespace

@@ -38,15 +38,47 @@ void check_readable(const fs::path& file) {
   if (!in) throw CalibrationError(CalibrationErrorKind::kUnreadableInput, file.string() + ": cannot be opened for reading");
 }
 
-// The board's inner corners in `grey`: first the normal search, then the exhaustive one (slower,
-// finds boards at steeper angles and in poorer light).
-bool find_corners(const cv::Mat& grey, cv::Size pattern, std::vector<cv::Point2f>& corners) {
+// findChessboardCornersSB: first the normal search, then the exhaustive one (slower, finds boards
+// at steeper angles and in poorer light).
+bool find_corners_sb(const cv::Mat& grey, cv::Size pattern, std::vector<cv::Point2f>& corners) {
   const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
   if (cv::findChessboardCornersSB(grey, pattern, corners, flags)) return true;
   corners.clear();
   if (cv::findChessboardCornersSB(grey, pattern, corners, flags | cv::CALIB_CB_EXHAUSTIVE)) return true;
   corners.clear();
   return false;
+}
+
+// The smallest distance between neighbouring corners, px.
+double smallest_corner_spacing(const std::vector<cv::Point2f>& corners, cv::Size pattern) {
+  double spacing = 1e9;
+  for (int r = 0; r < pattern.height; ++r) {
+    for (int c = 0; c < pattern.width; ++c) {
+      const cv::Point2f p = corners[static_cast<size_t>(r * pattern.width + c)];
+      if (c + 1 < pattern.width) spacing = std::min(spacing, cv::norm(p - corners[static_cast<size_t>(r * pattern.width + c + 1)]));
+      if (r + 1 < pattern.height) spacing = std::min(spacing, cv::norm(p - corners[static_cast<size_t>((r + 1) * pattern.width + c)]));
+    }
+  }
+  return spacing;
+}
+
+// The board's inner corners in `grey`. Photos up to kDetectLongSide px are searched as they are;
+// larger ones (SB takes half a minute on 12 MP) are searched shrunk by an integer factor, and the
+// corners found there refined on the full photo with cornerSubPix (a window of a third of a square).
+constexpr int kDetectLongSide = 1600;
+bool find_corners(const cv::Mat& grey, cv::Size pattern, std::vector<cv::Point2f>& corners) {
+  const int long_side = std::max(grey.cols, grey.rows);
+  if (long_side <= kDetectLongSide) return find_corners_sb(grey, pattern, corners);
+  const int factor = (long_side + kDetectLongSide - 1) / kDetectLongSide;
+  cv::Mat small;
+  cv::resize(grey, small, cv::Size(grey.cols / factor, grey.rows / factor), 0, 0, cv::INTER_AREA);
+  if (!find_corners_sb(small, pattern, corners)) return false;
+  const float f = static_cast<float>(factor);
+  for (cv::Point2f& p : corners) p = (p + cv::Point2f(0.5f, 0.5f)) * f - cv::Point2f(0.5f, 0.5f);
+  const int half_window = std::clamp(static_cast<int>(smallest_corner_spacing(corners, pattern) / 3), 2, 40);
+  cv::cornerSubPix(grey, corners, cv::Size(half_window, half_window), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 0.001));
+  return true;
 }
 
 double coverage_of(const std::vector<CalibrationView>& views, cv::Size image_size) {
