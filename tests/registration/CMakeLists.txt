@@ -23,3 +23,8 @@ target_compile_definitions(sealcal_camera_cli_tests PRIVATE SEALCAL_EXE="$<TARGE
 add_dependencies(sealcal_camera_cli_tests sealcal)
 autoseal_warnings(sealcal_camera_cli_tests)
 gtest_discover_tests(sealcal_camera_cli_tests)
+
+# Renders docs/img/calibration_views.png (run by hand; the output is committed).
+add_executable(make_calibration_figure make_calibration_figure.cpp)
+target_link_libraries(make_calibration_figure PRIVATE autoseal_test_chessboard opencv_imgcodecs)
+autoseal_warnings(make_calibration_figure)

@@ -197,24 +197,14 @@ TEST(SyntheticViews, RecoverTheKnownCamera) {
   camera.distortion = (cv::Mat_<double>(1, 5) << -0.28, 0.10, 0.0008, -0.0006, -0.015);
   camera.image_size = cv::Size(1280, 960);
   const ChessboardSpec spec;
-  struct Placement {
-    double x, y, z, tilt_x, tilt_y, roll;
-  };
-  // Boards in the middle, tilted, and in every corner and along every edge of the frame (as
-  // docs/vision.md asks of the user): the distortion is measured out to the image's corners.
-  const Placement placements[] = {
-      {0, 0, 600, 0, 0, 0},          {0, 0, 540, 30, 0, 5},        {0, 0, 540, 0, -35, -5},
-      {-175, -130, 600, 20, 20, 0},  {175, -130, 600, 20, -20, 8}, {175, 130, 600, -20, -20, 0},
-      {-175, 130, 600, -20, 20, -8}, {0, -140, 620, 30, 0, 0},     {0, 140, 620, -30, 0, 0},
-      {-190, 0, 600, 0, 30, 90},     {190, 0, 600, 0, -30, 90},    {0, 0, 700, 15, 15, 30},
-  };
   std::vector<fs::path> files;
   const fs::path dir = fs::temp_directory_path() / ("synthetic_views_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   int n = 0;
-  for (const Placement& p : placements) {
-    const cv::Mat photo = autoseal::test::render_chessboard(
-        camera, autoseal::test::board_pose(spec, {p.x, p.y, p.z}, p.tilt_x, p.tilt_y, p.roll), spec);
+  // Boards in the middle, tilted, and in every corner and along every edge of the frame (as
+  // docs/vision.md asks of the user): the distortion is measured out towards the image's corners.
+  for (const autoseal::test::ChessboardPose& pose : autoseal::test::calibration_poses(spec)) {
+    const cv::Mat photo = autoseal::test::render_chessboard(camera, pose, spec);
     files.push_back(dir / ("view" + std::to_string(n++) + ".png"));
     ASSERT_TRUE(cv::imwrite(files.back().string(), photo));
   }
@@ -231,7 +221,6 @@ TEST(SyntheticViews, RecoverTheKnownCamera) {
   cv::undistortPoints(corner, by_truth, camera.camera_matrix, camera.distortion, cv::noArray(), camera.camera_matrix);
   cv::undistortPoints(corner, by_fit, k, c.model.distortion, cv::noArray(), camera.camera_matrix);
   EXPECT_LT(cv::norm(by_truth[0] - by_fit[0]), 3.0) << by_truth[0] << " " << by_fit[0];
-  ::testing::Test::RecordProperty("fx", std::to_string(k(0, 0)));
   std::printf("recovered fx %.2f fy %.2f cx %.2f cy %.2f, RMS %.3f px, coverage %.2f\n", k(0, 0), k(1, 1), k(0, 2), k(1, 2),
               c.model.avg_reprojection_error, c.coverage);
   if (std::getenv("AUTOSEAL_KEEP_RENDERS") == nullptr) fs::remove_all(dir);

@@ -84,4 +84,19 @@ ChessboardPose board_pose(const ChessboardSpec& board, cv::Vec3d centre_mm, doub
   return pose;
 }
 
+std::vector<ChessboardPose> calibration_poses(const ChessboardSpec& board) {
+  struct Placement {
+    double x, y, z, tilt_x, tilt_y, roll;
+  };
+  const Placement placements[] = {
+      {0, 0, 600, 0, 0, 0},          {0, 0, 540, 30, 0, 5},        {0, 0, 540, 0, -35, -5},
+      {-175, -130, 600, 20, 20, 0},  {175, -130, 600, 20, -20, 8}, {175, 130, 600, -20, -20, 0},
+      {-175, 130, 600, -20, 20, -8}, {0, -140, 620, 30, 0, 0},     {0, 140, 620, -30, 0, 0},
+      {-190, 0, 600, 0, 30, 90},     {190, 0, 600, 0, -30, 90},    {0, 0, 700, 15, 15, 30},
+  };
+  std::vector<ChessboardPose> poses;
+  for (const Placement& p : placements) poses.push_back(board_pose(board, {p.x, p.y, p.z}, p.tilt_x, p.tilt_y, p.roll));
+  return poses;
+}
+
 }  // namespace autoseal::test

@@ -39,6 +39,11 @@ cv::Mat render_chessboard(const ChessboardCamera& camera, const ChessboardPose& 
 ChessboardPose board_pose(const ChessboardSpec& board, cv::Vec3d centre_mm, double tilt_x_deg, double tilt_y_deg,
                           double roll_deg);
 
+// Twelve poses a user should photograph (docs/vision.md, calibration_views.png): the board in the
+// middle, tilted by 30 to 35 degrees each way, in every corner and along every edge of the frame, at
+// 540 to 700 mm from a camera of about 1150 px focal length (1280 x 960).
+std::vector<ChessboardPose> calibration_poses(const ChessboardSpec& board);
+
 }  // namespace autoseal::test
 
 #endif  // AUTOSEAL_TESTS_REGISTRATION_CHESSBOARD_RENDER_H
