@@ -124,6 +124,12 @@ TEST_F(CameraFileTest, AModelItWouldRefuseIsNeverWritten) {
   CameraFile bad = sample();
   bad.model.camera_matrix(0, 0) = -1;
   EXPECT_THROW(write_camera_file(dir_ / "camera.yml", bad), CameraFileError);
+  CameraFile bad_record = sample();
+  bad_record.record.coverage = 1.5;
+  EXPECT_THROW(write_camera_file(dir_ / "camera.yml", bad_record), CameraFileError);
+  bad_record = sample();
+  bad_record.record.per_view_reprojection_errors.push_back(0.4);  // 4 errors for 3 frames
+  EXPECT_THROW(write_camera_file(dir_ / "camera.yml", bad_record), CameraFileError);
   EXPECT_FALSE(fs::exists(dir_ / "camera.yml"));
   EXPECT_THROW(write_camera_file(dir_ / "no_such_dir" / "camera.yml", sample()), autoseal::OutputFileError);
 }

@@ -273,7 +273,13 @@ std::string camera_file_text(const CameraFile& file) {
 
 void write_camera_file(const fs::path& path, const CameraFile& file) {
   check_model(path, file.model);
-  write_file_atomically(path, camera_file_text(file));
+  const std::string text = camera_file_text(file);
+  // What is written must read back: the text goes through the reader's checks first.
+  cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  const Reader reader(path, storage.root());
+  read_model(reader, path);
+  read_record(reader, path);
+  write_file_atomically(path, text);
 }
 
 }  // namespace autoseal::registration

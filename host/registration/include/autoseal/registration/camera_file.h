@@ -57,9 +57,9 @@ CameraFile read_camera_file(const std::filesystem::path& path);
 // The model alone (what sealpath needs); the same checks.
 CameraModel read_camera_model(const std::filesystem::path& path);
 
-// Writes camera.yml atomically (the old file stays until the new one is complete). Checks the model
-// as read_camera_file would (a model it would refuse is never written: CameraFileError); throws
-// autoseal::OutputFileError when the file cannot be written.
+// Writes camera.yml atomically (the old file stays until the new one is complete). The text is put
+// through read_camera_file's checks first: a file it would refuse is never written (CameraFileError).
+// Throws autoseal::OutputFileError when the file cannot be written.
 void write_camera_file(const std::filesystem::path& path, const CameraFile& file);
 
 // The FileStorage text write_camera_file writes (YAML).
