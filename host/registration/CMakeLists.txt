@@ -11,6 +11,8 @@ add_library(autoseal_registration STATIC
   src/field_mat_drawing.cpp
   src/registered_path.cpp
   src/registered_overlay.cpp
+  src/camera_file.cpp
+  src/calibration.cpp
 )
 target_include_directories(autoseal_registration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(autoseal_registration SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

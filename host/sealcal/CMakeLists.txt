@@ -10,6 +10,7 @@ add_executable(sealcal
   print_output.cpp
   mat_command.cpp
   board_command.cpp
+  camera_command.cpp
 )
 target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
 target_link_libraries(sealcal PRIVATE autoseal_codes_file PkgConfig::SEALCAL_PRINT)

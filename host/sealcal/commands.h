@@ -25,6 +25,7 @@ using AddCommand = void (*)(CLI::App& app, Command& run);
 
 void add_mat_command(CLI::App& app, Command& run);    // mat_command.cpp
 void add_board_command(CLI::App& app, Command& run);  // board_command.cpp
+void add_camera_command(CLI::App& app, Command& run);  // camera_command.cpp
 
 }  // namespace autoseal::sealcal
 
