@@ -4,5 +4,5 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_executable(sealpath main.cpp)
-target_link_libraries(sealpath PRIVATE autoseal_vision autoseal_codes_file CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(sealpath PRIVATE autoseal_vision autoseal_registration autoseal_codes_file CLI11::CLI11 nlohmann_json::nlohmann_json)
 autoseal_warnings(sealpath)

@@ -15,6 +15,11 @@
 #include "autoseal/atomic_write.h"
 #include "autoseal/codes_file.h"
 #include "autoseal/gcode.h"
+#include "autoseal/registration/camera_file.h"
+#include "autoseal/registration/machine_placement.h"
+#include "autoseal/registration/registered_overlay.h"
+#include "autoseal/registration/registered_path.h"
+#include "autoseal/registration/table_pose.h"
 #include "autoseal/vision/overlay.h"
 #include "autoseal/vision/photo.h"
 #include "autoseal/vision/pipeline.h"
@@ -35,6 +40,8 @@ enum ExitCode : int {
   kPartTouchesEdge = 5,
   kAmbiguousParts = 6,
   kCannotWrite = 7,
+  kRegistrationFailed = 8,
+  kBadCalibrationFile = 9,
 };
 
 constexpr const char* kExitCodesHelp =
@@ -47,6 +54,9 @@ constexpr const char* kExitCodesHelp =
     "  5  the part touches or is cut by the frame edge\n"
     "  6  ambiguous: two parts of similar size\n"
     "  7  cannot write an output file\n"
+    "  8  registration failed: fewer than 3 of the mat's markers, a marker fit over 1 px RMS, or a photo\n"
+    "     whose size is not the calibration's (--camera)\n"
+    "  9  camera.yml or machine.yml missing or corrupt (the file and the key are named)\n"
     "On any error nothing is written (no partial output file is left behind).";
 
 int exit_code_for(VisionErrorKind kind) {
@@ -79,8 +89,18 @@ bool parse_pair(const std::string& text, char separator, double& a, double& b) {
   }
 }
 
+namespace reg = autoseal::registration;
+
+// What registration adds to the codes file, the JSON and the summary.
+struct Registered {
+  reg::CameraModel camera;
+  reg::RegisteredResult result;
+  double part_height_mm = 0.0;
+  double camera_rms_px = 0.0;
+};
+
 std::string json_text(const autoseal::vision::SealpathResult& r, const std::string& source,
-                      const autoseal::vision::SealpathOptions& options) {
+                      const autoseal::vision::SealpathOptions& options, const Registered* registered) {
   nlohmann::json j;
   j["format"] = "autoseal-path 1";
   j["source"] = source;
@@ -105,6 +125,29 @@ std::string json_text(const autoseal::vision::SealpathResult& r, const std::stri
   nlohmann::json outline = nlohmann::json::array();
   for (const auto& p : r.outline_mm) outline.push_back({std::round(p.x * 1000) / 1000, std::round(p.y * 1000) / 1000});
   j["outline_mm"] = std::move(outline);
+  if (registered != nullptr) {
+    const reg::RegisteredResult& g = registered->result;
+    j["registration"] = "mat-aruco";
+    j["frame"] = g.placement ? "machine" : "field";
+    j["part_height_mm"] = registered->part_height_mm;
+    j["camera_rms_px"] = registered->camera_rms_px;
+    j["fiducial_rms_px"] = g.fit.rms_px;
+    j["camera_mm"] = {g.fit.camera_mm.x, g.fit.camera_mm.y, g.fit.camera_mm.z};
+    j["camera_tilt_deg"] = g.fit.tilt_deg;
+    nlohmann::json markers = nlohmann::json::array();
+    for (size_t i = 0; i < g.sighting.markers.size(); ++i) {
+      markers.push_back({{"id", g.sighting.markers[i].id}, {"rms_px", g.fit.marker_rms_px[i]}});
+    }
+    j["markers"] = std::move(markers);
+    j["missing_marker_ids"] = g.sighting.missing_ids;
+    j["start_mm"] = {g.start_field_mm.x, g.start_field_mm.y};  // the field frame's, as in the codes file
+    if (g.placement) {
+      j["start_machine_mm"] = {g.machine.start_mm.x, g.machine.start_mm.y};
+      nlohmann::json outline_field = nlohmann::json::array();
+      for (const auto& p : g.field.outline_mm) outline_field.push_back({std::round(p.x * 1000) / 1000, std::round(p.y * 1000) / 1000});
+      j["outline_field_mm"] = std::move(outline_field);
+    }
+  }
   return j.dump(1) + "\n";
 }
 
@@ -150,6 +193,17 @@ int main(int argc, char** argv) {
   app.add_option("--inset", inset_mm, "mm to run the bead inside the edge")->capture_default_str();
   app.add_option("--direction", direction_text, "cw or ccw (seen from above, Y up)")
       ->check(CLI::IsMember({"cw", "ccw"}))->capture_default_str();
+  std::string camera_path;
+  std::string machine_path;
+  double part_height_mm = 0.0;
+  CLI::Option* camera_option = app.add_option(
+      "--camera", camera_path,
+      "camera.yml (sealcal camera): register the photo on the field mat's markers instead of --field");
+  CLI::Option* height_option =
+      app.add_option("--part-height", part_height_mm, "mm from the table to the part's top face (needed with --camera)")
+          ->needs(camera_option);
+  app.add_option("--machine", machine_path, "machine.yml (sealcal teach): the path in machine mm, on the machine's lattice")
+      ->needs(camera_option);
   app.add_flag("-v,--verbose", verbose, "print what each stage found");
   try {
     app.parse(argc, argv);
@@ -175,6 +229,22 @@ int main(int argc, char** argv) {
       gcode.valve_off = autoseal::parse_valve_command(gcode.valve_off, "--valve-off");
     } catch (const autoseal::GcodeOptionError& error) {
       return fail(kUsage, error.what());
+    }
+  }
+
+  const bool registering = !camera_path.empty();
+  if (registering) {
+    if (height_option->count() == 0) {
+      return fail(kUsage, "--camera needs --part-height MM, the height of the part's top face above the table");
+    }
+    if (!std::isfinite(part_height_mm) || part_height_mm < 0.0) {
+      return fail(kUsage, "--part-height must be a height in mm >= 0 (the top face above the table)");
+    }
+    if (app.count("--field") != 0) {
+      return fail(kUsage, "--field is for a photo without registration; with --camera the field is the mat's");
+    }
+    if (method_text == "paper") {
+      return fail(kUsage, "--method paper is the paper's square-on set-up; with --camera the contour method runs");
     }
   }
 
@@ -212,29 +282,69 @@ int main(int argc, char** argv) {
 
   try {
     autoseal::vision::validate_options(options);
-    const cv::Mat grey = autoseal::vision::load_grayscale(photo);
-    const autoseal::vision::SealpathResult result = autoseal::vision::run_sealpath(grey, options);
     const std::string source = fs::path(photo).filename().string();
+    std::optional<Registered> registered;
+    autoseal::vision::SealpathResult result;
+    if (registering) {
+      const reg::CameraModel camera = reg::read_camera_model(camera_path);
+      std::optional<reg::MachinePlacement> placement;
+      if (!machine_path.empty()) placement = reg::read_machine_file(machine_path);
+      reg::RegisteredOptions registered_options;
+      registered_options.path = options;
+      registered_options.part_height_mm = part_height_mm;
+      registered = Registered{camera,
+                              reg::run_registered_sealpath(autoseal::vision::load_colour(photo), camera, registered_options,
+                                                           placement),
+                              part_height_mm, camera.avg_reprojection_error};
+      result = registered->result.placement ? registered->result.machine : registered->result.field;
+      if (verbose) {
+        const reg::PoseFit& fit = registered->result.fit;
+        std::fprintf(stderr,
+                     "sealpath: %s: %d markers, fit %.3f px RMS; camera at (%.1f, %.1f, %.1f) mm, tilted %.2f deg; "
+                     "top-face view %.4g mm/px\n",
+                     photo.c_str(), fit.markers_used, fit.rms_px, fit.camera_mm.x, fit.camera_mm.y, fit.camera_mm.z,
+                     fit.tilt_deg, registered->result.view_mm_per_px);
+      }
+    } else {
+      result = autoseal::vision::run_sealpath(autoseal::vision::load_grayscale(photo), options);
+    }
     if (verbose) {
       std::fprintf(stderr,
-                   "sealpath: %s: %dx%d px, %.4g mm/px; method %s; working scale 1/%d; Canny %.1f,%.1f; "
+                   "sealpath: %s%s: %dx%d px, %.4g mm/px; method %s; working scale 1/%d; Canny %.1f,%.1f; "
                    "gaps bridged up to %d px; outline %zu points\n",
-                   photo.c_str(), result.image_size.width, result.image_size.height, result.mm_per_px,
+                   photo.c_str(), registered ? "'s top-face view" : "", result.image_size.width, result.image_size.height, result.mm_per_px,
                    autoseal::vision::to_string(result.method), result.working_scale, result.canny.low,
                    result.canny.high, result.closing_radius, result.outline_px.size());
     }
     // Everything is rendered in memory first, so a failure leaves no output at all.
-    const autoseal::CodesFile codes_file = autoseal::vision::codes_file_for(result, source);
+    autoseal::CodesFile codes_file = autoseal::vision::codes_file_for(result, source);
+    if (registered) {
+      const reg::RegisteredResult& g = registered->result;
+      // The photo has no single scale; the start's pixel is where the camera sees it at z = H.
+      codes_file.mm_per_px.reset();
+      codes_file.start_px = autoseal::PointXY{std::round(g.start_photo_px.x * 1000) / 1000, std::round(g.start_photo_px.y * 1000) / 1000};
+      codes_file.start_mm = autoseal::PointXY{g.start_field_mm.x, g.start_field_mm.y};
+      if (g.placement) codes_file.start_machine_mm = autoseal::PointXY{g.machine.start_mm.x, g.machine.start_mm.y};
+      codes_file.frame = g.placement ? autoseal::PathFrame::kMachine : autoseal::PathFrame::kField;
+      codes_file.registration = "mat-aruco";
+      codes_file.part_height_mm = registered->part_height_mm;
+      codes_file.camera_rms_px = std::round(registered->camera_rms_px * 1000) / 1000;
+      codes_file.fiducial_rms_px = std::round(g.fit.rms_px * 1000) / 1000;
+    }
     const std::string codes_text = autoseal::format_codes_file(codes_file);
     // The G-code is made from the codes file's own start, step and codes: the same points.
     const std::string gcode_text =
         gcode_path.empty() ? std::string() : autoseal::format_gcode(autoseal::gcode_job_for(codes_file), gcode);
     std::vector<uchar> png;
     if (!overlay_path.empty()) {
-      const cv::Mat overlay = autoseal::vision::render_overlay(autoseal::vision::load_colour(photo), result, source);
+      const cv::Mat overlay =
+          registered ? reg::render_registered_overlay(autoseal::vision::load_colour(photo), registered->camera, registered->result,
+                                                      part_height_mm, source)
+                     : autoseal::vision::render_overlay(autoseal::vision::load_colour(photo), result, source);
       if (!cv::imencode(".png", overlay, png)) return fail(kInternal, "cannot encode the overlay PNG");
     }
-    const std::string json = json_path.empty() ? std::string() : json_text(result, source, options);
+    const std::string json =
+        json_path.empty() ? std::string() : json_text(result, source, options, registered ? &*registered : nullptr);
 
     std::vector<std::string> written;
     auto write = [&](const std::string& path, std::string_view content) {
@@ -259,9 +369,23 @@ int main(int argc, char** argv) {
       }
       throw;
     }
-    std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) mm, %s%s%s\n", result.codes.size(),
-                result.length_mm, result.start_mm.x, result.start_mm.y, std::string(autoseal::to_string(result.direction)).c_str(),
-                codes_path.empty() ? "" : " -> ", codes_path.c_str());
+    if (registered) {
+      const reg::RegisteredResult& g = registered->result;
+      std::printf("sealpath: registered on %d markers (fit %.2f px RMS), camera %.0f mm above the table, tilted %.1f deg\n",
+                  g.fit.markers_used, g.fit.rms_px, g.fit.camera_mm.z, g.fit.tilt_deg);
+      if (g.placement) {
+        std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) machine mm, %s%s%s\n", result.codes.size(),
+                    result.length_mm, g.machine.start_mm.x, g.machine.start_mm.y,
+                    std::string(autoseal::to_string(result.direction)).c_str(), codes_path.empty() ? "" : " -> ",
+                    codes_path.c_str());
+      }
+    }
+    if (!registered || !registered->result.placement) {
+      std::printf("sealpath: %zu codes, %.1f mm path, start (%.2f, %.2f) mm, %s%s%s\n", result.codes.size(),
+                  result.length_mm, result.start_mm.x, result.start_mm.y,
+                  std::string(autoseal::to_string(result.direction)).c_str(), codes_path.empty() ? "" : " -> ",
+                  codes_path.c_str());
+    }
     if (!gcode_path.empty()) {
       std::printf("sealpath: G-code, F%g mm/min, valve %s / %s -> %s\n", gcode.feed_mm_per_min, gcode.valve_on.c_str(),
                   gcode.valve_off.c_str(), gcode_path.c_str());
@@ -271,6 +395,12 @@ int main(int argc, char** argv) {
     return kOk;
   } catch (const VisionError& error) {
     return fail(exit_code_for(error.kind()), error.what());
+  } catch (const reg::RegistrationError& error) {
+    return fail(error.kind() == reg::RegistrationErrorKind::kBadHeight ? kUsage : kRegistrationFailed, error.what());
+  } catch (const reg::CameraFileError& error) {
+    return fail(kBadCalibrationFile, error.what());
+  } catch (const reg::PlacementError& error) {
+    return fail(kBadCalibrationFile, error.what());
   } catch (const autoseal::OutputFileError& error) {
     return fail(kCannotWrite, error.what());
   } catch (const cv::Exception& error) {

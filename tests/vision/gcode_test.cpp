@@ -308,4 +308,12 @@ TEST(GcodeProgram, JobOfACodesFileUsesItsStartStepAndCodes) {
   EXPECT_THROW(autoseal::gcode_job_for(autoseal::parse_codes_file("4 4 2", "bare")), std::invalid_argument);
 }
 
+TEST(GcodeProgram, OnTheMachinesLatticeTheJobStartsAtStartMachineMm) {
+  const autoseal::CodesFile file = autoseal::parse_codes_file(
+      "# step_mm: 1.25\n# start_mm: 12.3 -45.6\n# start_machine_mm: 60 310\n# frame: machine\n4\n2\n", "t");
+  const autoseal::GcodeJob job = autoseal::gcode_job_for(file);
+  EXPECT_EQ(job.frame, autoseal::GcodeFrame::kMachine);
+  EXPECT_EQ(job.start_mm, (PointXY{60, 310}));
+}
+
 }  // namespace

@@ -128,13 +128,18 @@ void validate_gcode_options(const GcodeOptions& options) {
 }
 
 GcodeJob gcode_job_for(const CodesFile& file) {
-  if (!file.start_mm || !file.step_mm) {
-    throw std::invalid_argument("G-code needs the codes file's start_mm and step_mm headers");
+  // On the machine's lattice (frame: machine) the codes step along the machine's axes from
+  // start_machine_mm; start_mm is then the same point in the field frame, not where they integrate.
+  const bool machine = file.frame == PathFrame::kMachine;
+  const std::optional<PointXY>& start = machine ? file.start_machine_mm : file.start_mm;
+  if (!start || !file.step_mm) {
+    throw std::invalid_argument(machine ? "G-code needs the codes file's start_machine_mm and step_mm headers"
+                                        : "G-code needs the codes file's start_mm and step_mm headers");
   }
   GcodeJob job;
   job.source = file.source.value_or("");
-  job.frame = GcodeFrame::kField;
-  job.start_mm = *file.start_mm;
+  job.frame = machine ? GcodeFrame::kMachine : GcodeFrame::kField;
+  job.start_mm = *start;
   job.step_mm = *file.step_mm;
   job.direction = file.direction;
   job.codes = file.codes;

@@ -25,7 +25,11 @@ constexpr double kCoarsestViewMmPerPx = 2.0;
 constexpr double kOpeningMm = 6.0;
 // What counts as the top face's lightness: this fraction of the way from the mat's dark level up to
 // the face's median. The side walls, shaded, stay below it.
-constexpr double kFaceThresholdFraction = 0.6;
+constexpr double kFaceThresholdFraction = 0.7;
+// What is left of a printed line where it touches the face (a stub as long as the search band
+// below is wide) is removed by an opening this wide; it rounds the face's convex corners by half
+// of it, 0.3 mm at their tips.
+constexpr double kStubOpeningMm = 1.5;
 
 cv::Mat disc(double diameter_px) {
   const int d = std::max(3, static_cast<int>(std::lround(diameter_px)) | 1);
@@ -93,6 +97,7 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   cv::Mat as_light = view_grey >= threshold;
   cv::dilate(face, around, disc(2.0 / mm_per_px));
   as_light &= around;
+  cv::morphologyEx(as_light, as_light, cv::MORPH_OPEN, disc(kStubOpeningMm / mm_per_px));
   const cv::Mat top = largest_region(as_light);
   cv::Mat out(view_grey.size(), CV_8UC1, cv::Scalar(static_cast<int>(std::lround(mat_level))));
   view_grey.copyTo(out, top);
@@ -129,7 +134,8 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
   if (grey.channels() != 1) cv::cvtColor(view.image, grey, grey.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   vision::SealpathOptions field_options = options.path;
   field_options.field = {field_w, result.view_mm_per_px * grey.rows};
-  result.field = vision::run_sealpath(isolate_top_face(grey, result.view_mm_per_px), field_options);
+  const cv::Mat isolated = isolate_top_face(grey, result.view_mm_per_px);
+  result.field = vision::run_sealpath(isolated, field_options);
   // The view is square-on at z = H: its field mode's mm are the field frame's.
   if (placement) {
     result.placement = placement;
