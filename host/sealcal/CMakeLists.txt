@@ -11,6 +11,7 @@ add_executable(sealcal
   mat_command.cpp
   board_command.cpp
   camera_command.cpp
+  check_command.cpp
 )
 target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
 target_link_libraries(sealcal PRIVATE autoseal_codes_file PkgConfig::SEALCAL_PRINT)

@@ -15,8 +15,9 @@ enum ExitCode : int {
   kUsage = 2,
   kUnreadableInput = 3,
   kCalibrationRefused = 4,  // too few usable views, an RMS over the limit, mixed photo sizes
-  kRegistrationFailed = 8,  // the mat's markers not found, or a pose fit worse than its limit
   kCannotWrite = 7,
+  kRegistrationFailed = 8,  // the mat's markers not found, or a pose fit worse than its limit
+  kBadCalibrationFile = 9,  // camera.yml or machine.yml missing or corrupt
 };
 
 // Adds a subcommand to `app`; `run` is set to its action when the user picks it.
@@ -26,6 +27,7 @@ using AddCommand = void (*)(CLI::App& app, Command& run);
 void add_mat_command(CLI::App& app, Command& run);    // mat_command.cpp
 void add_board_command(CLI::App& app, Command& run);  // board_command.cpp
 void add_camera_command(CLI::App& app, Command& run);  // camera_command.cpp
+void add_check_command(CLI::App& app, Command& run);   // check_command.cpp
 
 }  // namespace autoseal::sealcal
 

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   const AddCommand commands[] = {
       // Each subcommand's add function, one per file.
       add_mat_command, add_board_command,
-      add_camera_command,
+      add_camera_command, add_check_command,
   };
   for (const AddCommand add : commands) {
     if (add != nullptr) add(app, run);

@@ -31,6 +31,61 @@ std::vector<cv::Point3d> path_points_in_field(const RegisteredResult& result, do
   return points;
 }
 
+void draw_mat_markers(vision::OverlayCanvas& canvas, const CameraModel& camera, const MatSighting& sighting,
+                      const PoseFit& fit) {
+  const int thin = std::max(1, static_cast<int>(std::lround(canvas.unit)));
+  for (size_t m = 0; m < sighting.markers.size(); ++m) {
+    const MarkerSighting& marker = sighting.markers[m];
+    std::vector<cv::Point> found;
+    for (const cv::Point2d& c : marker.corners_px) found.push_back(to_int(canvas.from_photo(c)));
+    cv::polylines(canvas.image, std::vector<std::vector<cv::Point>>{found}, true, kMarkerColour, thin, cv::LINE_AA);
+    const std::array<cv::Point3d, 4> corners = marker_corners(marker.id);
+    for (const cv::Point2d& f : project_to_photo(camera, fit.pose, std::vector<cv::Point3d>(corners.begin(), corners.end()))) {
+      cv::drawMarker(canvas.image, to_int(canvas.from_photo(f)), kFittedColour, cv::MARKER_CROSS,
+                     static_cast<int>(8 * canvas.unit), thin);
+    }
+    char label[64];
+    std::snprintf(label, sizeof label, "id %d  %.2f px", marker.id, m < fit.marker_rms_px.size() ? fit.marker_rms_px[m] : 0.0);
+    cv::putText(canvas.image, label, to_int(canvas.from_photo(marker.corners_px[3]) + cv::Point2d(0, 16 * canvas.unit)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45 * canvas.unit, kMarkerColour, thin, cv::LINE_AA);
+  }
+}
+
+cv::Mat render_mat_check(const cv::Mat& photo, const CameraModel& camera, const MatSighting& sighting,
+                         const PoseFit& fit, const std::string& source, int max_width) {
+  vision::OverlayCanvas canvas = vision::overlay_canvas(photo, max_width);
+  draw_mat_markers(canvas, camera, sighting, fit);
+  // The mat's edge and the field's border on the table, sampled finely so the lens's bending shows.
+  const auto rectangle = [&](double x0, double y0, double x1, double y1) {
+    std::vector<cv::Point3d> edge;
+    const cv::Point2d corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    for (int side = 0; side < 4; ++side) {
+      const cv::Point2d a = corners[side], b = corners[(side + 1) % 4];
+      for (int k = 0; k < 50; ++k) {
+        const cv::Point2d p = a + (b - a) * (k / 50.0);
+        edge.emplace_back(p.x, p.y, 0.0);
+      }
+    }
+    std::vector<cv::Point2d> on_canvas;
+    for (const cv::Point2d& px : project_to_photo(camera, fit.pose, edge)) on_canvas.push_back(canvas.from_photo(px));
+    return on_canvas;
+  };
+  vision::draw_outline(canvas, rectangle(FieldMat::kMinX, FieldMat::kMaxY, FieldMat::kMaxX, FieldMat::kMinY));
+  vision::draw_outline(canvas, rectangle(0, 0, FieldMat::kFieldWidth, -FieldMat::kFieldHeight));
+  std::vector<std::string> lines;
+  char line[200];
+  lines.push_back(source);
+  std::snprintf(line, sizeof line, "%d of 4 markers, fit %.2f px RMS (at most %.1f px for a job)", fit.markers_used,
+                fit.rms_px, kMaxMarkerFitRmsPx);
+  lines.push_back(line);
+  std::snprintf(line, sizeof line, "camera at (%.1f, %.1f) field mm, %.1f mm above the table, tilted %.1f deg",
+                fit.camera_mm.x, fit.camera_mm.y, fit.camera_mm.z, fit.tilt_deg);
+  lines.push_back(line);
+  lines.push_back("blue: markers found   magenta: fitted corners   green: the mat and the field on the table");
+  vision::draw_legend(canvas, lines);
+  return canvas.image;
+}
+
 cv::Mat render_registered_overlay(const cv::Mat& photo, const CameraModel& camera, const RegisteredResult& result,
                                   double part_height_mm, const std::string& source, int max_width) {
   vision::OverlayCanvas canvas = vision::overlay_canvas(photo, max_width);
@@ -39,23 +94,7 @@ cv::Mat render_registered_overlay(const cv::Mat& photo, const CameraModel& camer
     for (const cv::Point2d& px : project_to_photo(camera, result.fit.pose, field)) out.push_back(canvas.from_photo(px));
     return out;
   };
-  const int thin = std::max(1, static_cast<int>(std::lround(canvas.unit)));
-  // The markers: found corners, fitted corners, id and residual.
-  for (size_t m = 0; m < result.sighting.markers.size(); ++m) {
-    const MarkerSighting& marker = result.sighting.markers[m];
-    std::vector<cv::Point> found;
-    for (const cv::Point2d& c : marker.corners_px) found.push_back(to_int(canvas.from_photo(c)));
-    cv::polylines(canvas.image, std::vector<std::vector<cv::Point>>{found}, true, kMarkerColour, thin, cv::LINE_AA);
-    const std::array<cv::Point3d, 4> corners = marker_corners(marker.id);
-    for (const cv::Point2d& f : projected(std::vector<cv::Point3d>(corners.begin(), corners.end()))) {
-      cv::drawMarker(canvas.image, to_int(f), kFittedColour, cv::MARKER_CROSS, static_cast<int>(8 * canvas.unit), thin);
-    }
-    char label[64];
-    std::snprintf(label, sizeof label, "id %d  %.2f px", marker.id,
-                  m < result.fit.marker_rms_px.size() ? result.fit.marker_rms_px[m] : 0.0);
-    cv::putText(canvas.image, label, to_int(canvas.from_photo(marker.corners_px[3]) + cv::Point2d(0, 16 * canvas.unit)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45 * canvas.unit, kMarkerColour, thin, cv::LINE_AA);
-  }
+  draw_mat_markers(canvas, camera, result.sighting, result.fit);
   std::vector<cv::Point3d> outline;
   for (const cv::Point2d& p : result.field.outline_mm) outline.emplace_back(p.x, p.y, part_height_mm);
   vision::draw_outline(canvas, projected(outline));
