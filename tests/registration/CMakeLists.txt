@@ -66,3 +66,11 @@ gtest_discover_tests(sealcal_camera_cli_tests)
 add_executable(make_calibration_figure make_calibration_figure.cpp)
 target_link_libraries(make_calibration_figure PRIVATE autoseal_test_chessboard opencv_imgcodecs)
 autoseal_warnings(make_calibration_figure)
+
+# sealcal check and sealpath --camera as programs, on renders.
+add_executable(registered_cli_tests registered_cli_test.cpp)
+target_link_libraries(registered_cli_tests PRIVATE autoseal_registration autoseal_test_scene GTest::gtest_main)
+target_compile_definitions(registered_cli_tests PRIVATE SEALCAL_EXE="$<TARGET_FILE:sealcal>" SEALPATH_EXE="$<TARGET_FILE:sealpath>")
+add_dependencies(registered_cli_tests sealcal sealpath)
+autoseal_warnings(registered_cli_tests)
+gtest_discover_tests(registered_cli_tests DISCOVERY_TIMEOUT 60)
