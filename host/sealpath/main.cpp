@@ -323,7 +323,7 @@ int main(int argc, char** argv) {
       // The photo has no single scale; the start's pixel is where the camera sees it at z = H.
       codes_file.mm_per_px.reset();
       codes_file.start_px = autoseal::PointXY{std::round(g.start_photo_px.x * 1000) / 1000, std::round(g.start_photo_px.y * 1000) / 1000};
-      codes_file.start_mm = autoseal::PointXY{g.start_field_mm.x, g.start_field_mm.y};
+      codes_file.start_mm = autoseal::PointXY{std::round(g.start_field_mm.x * 1000) / 1000, std::round(g.start_field_mm.y * 1000) / 1000};
       if (g.placement) codes_file.start_machine_mm = autoseal::PointXY{g.machine.start_mm.x, g.machine.start_mm.y};
       codes_file.frame = g.placement ? autoseal::PathFrame::kMachine : autoseal::PathFrame::kField;
       codes_file.registration = "mat-aruco";

@@ -6,6 +6,9 @@
 //                               part's height and its top outline in field mm (z = part_height_mm)
 //   OUT_DIR/outline.csv         the top outline, field mm (X right, Y up), closed, clockwise
 //   OUT_DIR/calibration/board_NN.jpg  14 views of a 9 x 6, 25 mm chessboard through the same camera
+//   OUT_DIR/machine.yml         where the mat lies on sealsim's default 500 x 400 mm machine: turned
+//                               0.8 degrees, field (0, 0) at machine (48, 352) mm; the fit of the
+//                               four marker centres there, what `sealcal teach` writes for that mat
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +22,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "autoseal/registration/field_mat.h"
+#include "autoseal/registration/machine_placement.h"
 #include "scene/camera_scene.h"
 #include "scene/scene.h"
 
@@ -131,6 +135,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "make_registered_sample: cannot write %s\n", (dir / "outline.csv").c_str());
       return 1;
     }
+  }
+
+  {
+    using autoseal::registration::FieldMat;
+    std::vector<autoseal::registration::TaughtPoint> taught;
+    const double turn = 0.8 * std::numbers::pi / 180.0;
+    for (int id = 0; id < FieldMat::kMarkerCount; ++id) {
+      const cv::Point2d f(FieldMat::kMarkerCentre[static_cast<size_t>(id)][0], FieldMat::kMarkerCentre[static_cast<size_t>(id)][1]);
+      taught.push_back({id, f, {std::cos(turn) * f.x - std::sin(turn) * f.y + 48.0, std::sin(turn) * f.x + std::cos(turn) * f.y + 352.0}});
+    }
+    autoseal::registration::write_machine_file(dir / "machine.yml", autoseal::registration::fit_field_to_machine(taught));
   }
 
   // Calibration views: the board held at different places, distances and tilts, as a user would.
