@@ -14,17 +14,27 @@ target_include_directories(sealsend_ports PUBLIC src)
 target_link_libraries(sealsend_ports PUBLIC PkgConfig::SERIALPORT)
 autoseal_warnings(sealsend_ports)
 
-add_executable(sealsend
-  src/main.cpp
-  src/dry_run.cpp
+# The machine side of the verbs: opening the port, the machine sessions on it (Machine, the I/O
+# loop), the reporter and the interactive jog with its keys. A library of its own so that `sealcal
+# teach` runs the same jog (with its own keys added) instead of a copy of it.
+add_library(sealsend_machine STATIC
   src/job_runner.cpp
   src/jog_terminal.cpp
   src/machine_commands.cpp
+  src/machine_open.cpp
   src/reporter.cpp
 )
-target_link_libraries(sealsend PRIVATE
-  sealsend_ports autoseal_sender autoseal_codes_file autoseal_output_queue CLI11::CLI11 Boost::headers
+target_include_directories(sealsend_machine PUBLIC src)
+target_link_libraries(sealsend_machine PUBLIC
+  sealsend_ports autoseal_sender autoseal_codes_file autoseal_output_queue Boost::headers
   nlohmann_json::nlohmann_json)
+autoseal_warnings(sealsend_machine)
+
+add_executable(sealsend
+  src/main.cpp
+  src/dry_run.cpp
+)
+target_link_libraries(sealsend PRIVATE sealsend_machine CLI11::CLI11)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
 # inside Boost.Asio's scheduler after inlining; only these two translation units include them.

@@ -56,12 +56,14 @@ void for_each_jog_key(std::string_view typed, void (*each)(const JogKey&, void*)
     if (typed[i] == '\x1b' && i + 2 < typed.size() && (typed[i + 1] == '[' || typed[i + 1] == 'O')) {
       n = 3;
     }
-    each(jog_key_of(typed.substr(i, n)), context);
+    JogKey key = jog_key_of(typed.substr(i, n));
+    if (key.kind == JogKey::Kind::kNone && n == 1) key.typed = typed[i];
+    each(key, context);
     i += n;
   }
 }
 
-int run_jog_terminal(Machine& machine) {
+MachineRun run_jog(Machine& machine, const JogExtension* extension) {
   Reporter& out = machine.reporter();
   struct Screen {
     double step_mm = 1.0;
@@ -84,7 +86,9 @@ int run_jog_terminal(Machine& machine) {
     if (!screen.asked) {
       screen.asked = true;
       session.enqueue(MachineOp::get_setting(unhomed_id), now);
-      out.info(kKeysHelp);
+      out.info(extension && !extension->help.empty() ? std::string(kKeysHelp) + "; " + extension->help
+                                                     : std::string(kKeysHelp));
+      if (extension && extension->on_start) extension->on_start(session);
       return;
     }
     if (screen.quit) session.close(now);
@@ -96,7 +100,8 @@ int run_jog_terminal(Machine& machine) {
       sender::TimePoint now;
       uint32_t speed;
       Reporter& out;
-    } context{session, screen, now, speed_um_s(session), out};
+      const JogExtension* extension;
+    } context{session, screen, now, speed_um_s(session), out, extension};
     for_each_jog_key(typed, [](const JogKey& key, void* raw) {
       auto& c = *static_cast<Context*>(raw);
       const auto geometry = c.session.geometry();
@@ -136,6 +141,11 @@ int run_jog_terminal(Machine& machine) {
           c.session.close(c.now);
           return;
         case JogKey::Kind::kNone:
+          if (c.extension && c.extension->on_key && key.typed != 0 &&
+              c.extension->on_key(key.typed, c.session, c.now) == JogExtension::Action::kLeave) {
+            c.screen.quit = true;
+            c.session.close(c.now);
+          }
           return;
       }
     }, &context);
@@ -149,10 +159,14 @@ int run_jog_terminal(Machine& machine) {
     if (!s || !g) return;
     const bool homed = (s->flags & kFlagHomed) != 0;
     const std::string mode = screen.continuous ? "continuous" : format("step %.1f mm", screen.step_mm);
-    const std::string text =
+    std::string text =
         format("X %9.3f mm  Y %9.3f mm  %-8s %s  %s", g->mm_of_counts(s->machine_x_counts),
                g->mm_of_counts(s->machine_y_counts), controller_state_name(s->state),
                homed ? "homed" : "NOT homed (slow jog only)", mode.c_str());
+    if (extension && extension->status) {
+      const std::string more = extension->status();
+      if (!more.empty()) text += "  " + more;
+    }
     if (out.options().json) {
       out.event({{"event", "position"}, {"x_mm", g->mm_of_counts(s->machine_x_counts)},
                  {"y_mm", g->mm_of_counts(s->machine_y_counts)}, {"state", controller_state_name(s->state)},
@@ -161,7 +175,12 @@ int run_jog_terminal(Machine& machine) {
       out.live_line(text);
     }
   };
-  const MachineRun r = machine.run(hooks, true, true);
+  return machine.run(hooks, true, true);
+}
+
+int run_jog_terminal(Machine& machine) {
+  const MachineRun r = run_jog(machine);
+  Reporter& out = machine.reporter();
   std::string text = "jog ended";
   if (r.status && r.hello) {
     const sender::MachineGeometry g = sender::MachineGeometry::of(*r.hello);

@@ -19,6 +19,7 @@
 #include "dry_run.h"
 #include "job_runner.h"
 #include "machine_commands.h"
+#include "machine_open.h"
 #include "reporter.h"
 #include "serial_port.h"
 
@@ -119,61 +120,9 @@ int list_ports(bool json) {
   }
 }
 
-// Opens the port (a device or `auto`) into `port`; false with the error reported and the exit
-// code (3, or 2 without --port) in *code.
-bool open_port(const autoseal::sealsend::CommonOptions& common, autoseal::sealsend::Reporter& reporter,
-               std::optional<autoseal::sealsend::SerialPort>& port, std::string* name, int* code) {
-  using namespace autoseal;
-  if (common.port.empty()) {
-    reporter.error("--port is required (a device, or auto; --list shows the ports; --dry-run needs none)");
-    *code = to_int(ExitCode::kUsageOrBadFile);
-    return false;
-  }
-  *name = common.port;
-  try {
-    if (*name == "auto") {
-      *name = sealsend::find_controller_port();
-      reporter.info("--port auto: using " + *name);
-    }
-    port.emplace(*name, common.baud);
-  } catch (const sealsend::PortError& e) {
-    reporter.error(e.what());
-    *code = to_int(ExitCode::kPortError);
-    return false;
-  }
-  if (common.verbose) {
-    reporter.info("opened " + *name + " at " + std::to_string(common.baud) + " baud 8N1 (" +
-                  port->configured_by() + ")");
-  }
-  return true;
-}
-
-autoseal::sealsend::ReporterOptions reporter_options(const autoseal::sealsend::CommonOptions& common,
-                                                     bool machine_verb) {
-  autoseal::sealsend::ReporterOptions r;
-  r.json = common.json;
-  r.verbose = common.verbose;
-  r.tty = ::isatty(STDOUT_FILENO) == 1;
-  r.quiet_hello = machine_verb;
-  return r;
-}
-
 // A machine verb: opens the port, runs `verb` on it, closes it.
-int with_machine(const Options& opt,
-                 const std::function<int(autoseal::sealsend::Machine&)>& verb) {
-  using namespace autoseal;
-  sealsend::Reporter reporter(reporter_options(opt.common, true));
-  std::string name;
-  int code = 0;
-  std::optional<sealsend::SerialPort> port;
-  if (open_port(opt.common, reporter, port, &name, &code)) {
-    sealsend::Machine machine(opt.common, reporter, *port,
-                              static_cast<uint8_t>(std::random_device{}()));
-    code = verb(machine);
-  }
-  port.reset();
-  reporter.close_output();
-  return code;
+int with_machine(const Options& opt, const std::function<int(autoseal::sealsend::Machine&)>& verb) {
+  return autoseal::sealsend::with_machine(opt.common, verb);
 }
 
 int usage_error(const std::string& text) {
@@ -252,11 +201,11 @@ int run_job_command(const Options& opt) {
                               start_source});
   }
 
-  sealsend::Reporter reporter(reporter_options(opt.common, false));
+  sealsend::Reporter reporter(autoseal::sealsend::reporter_options(opt.common, false));
   std::string port_name;
   int open_code = 0;
   std::optional<sealsend::SerialPort> port;
-  if (!open_port(opt.common, reporter, port, &port_name, &open_code)) {
+  if (!autoseal::sealsend::open_port(opt.common, reporter, port, &port_name, &open_code)) {
     reporter.close_output();
     return open_code;
   }
@@ -419,7 +368,7 @@ int main(int argc, char** argv) {
       return with_machine(opt, [](Machine& m) { return autoseal::sealsend::jog_command(m); });
     }
     if (config_set->parsed()) {
-      autoseal::sealsend::Reporter check(reporter_options(c, true));
+      autoseal::sealsend::Reporter check(autoseal::sealsend::reporter_options(c, true));
       const int code = autoseal::sealsend::check_config_set(set_name, set_value, check);
       check.close_output();
       if (code != 0) return code;
@@ -431,7 +380,7 @@ int main(int argc, char** argv) {
       return with_machine(opt, [&](Machine& m) { return autoseal::sealsend::config_save_command(m, config_file); });
     }
     if (config_load->parsed()) {
-      autoseal::sealsend::Reporter check(reporter_options(c, true));
+      autoseal::sealsend::Reporter check(autoseal::sealsend::reporter_options(c, true));
       std::vector<autoseal::sender::SettingAssignment> assignments;
       const int code = autoseal::sealsend::check_config_file(config_file, check, &assignments);
       check.close_output();
