@@ -5,6 +5,10 @@ find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(sealcal
   main.cpp
+  teach_command.cpp
 )
 target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
+target_link_libraries(sealcal PRIVATE sealsend_machine)  # teach: sealsend's port, sessions and jog
 autoseal_warnings(sealcal)
+# GCC 12 reports false null dereferences inside CLI11's string handling (as sealsend and sealsim note).
+set_source_files_properties(main.cpp teach_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

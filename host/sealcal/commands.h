@@ -17,11 +17,16 @@ enum ExitCode : int {
   kCalibrationRefused = 4,  // too few usable views, an RMS over the limit, mixed photo sizes
   kRegistrationFailed = 8,  // the mat's markers not found, or a pose fit worse than its limit
   kCannotWrite = 7,
+  kMachine = 5,         // teach: the controller (port, no answer, a fault, a lost link, not homed)
+  kTeachRefused = 9,    // teach: the fit refused (a residual over 0.5 mm, the scale off 1, too few points)
+  kAborted = 130,       // teach: left with q or Ctrl-C before the fit
 };
 
 // Adds a subcommand to `app`; `run` is set to its action when the user picks it.
 using Command = std::function<int()>;
 using AddCommand = void (*)(CLI::App& app, Command& run);
+
+void add_teach_command(CLI::App& app, Command& run);  // teach_command.cpp
 
 }  // namespace autoseal::sealcal
 

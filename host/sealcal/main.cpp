@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   Command run;
   const AddCommand commands[] = {
       // Each subcommand's add function, one per file.
-      nullptr,
+      add_teach_command,
   };
   for (const AddCommand add : commands) {
     if (add != nullptr) add(app, run);

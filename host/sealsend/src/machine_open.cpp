@@ -47,8 +47,11 @@ ReporterOptions reporter_options(const CommonOptions& common, bool machine_verb)
   return r;
 }
 
-int with_machine(const CommonOptions& common, const std::function<int(Machine&)>& verb) {
-  Reporter reporter(reporter_options(common, true));
+int with_machine(const CommonOptions& common, const std::function<int(Machine&)>& verb,
+                 const std::string& program) {
+  ReporterOptions options = reporter_options(common, true);
+  options.program = program;
+  Reporter reporter(options);
   std::string name;
   int code = 0;
   std::optional<SerialPort> port;

@@ -23,8 +23,9 @@ bool open_port(const CommonOptions& common, Reporter& reporter, std::optional<Se
 ReporterOptions reporter_options(const CommonOptions& common, bool machine_verb);
 
 // A machine verb: opens the port, runs `verb` on it, closes it, waits for the output to be taken;
-// returns the verb's exit code (or the port's).
-int with_machine(const CommonOptions& common, const std::function<int(Machine&)>& verb);
+// returns the verb's exit code (or the port's). `program` prefixes the reporter's lines.
+int with_machine(const CommonOptions& common, const std::function<int(Machine&)>& verb,
+                 const std::string& program = "sealsend");
 
 }  // namespace autoseal::sealsend
 

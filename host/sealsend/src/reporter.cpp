@@ -65,7 +65,7 @@ Reporter::Reporter(const ReporterOptions& options, size_t output_queue_bytes)
                                        {"t", std::round(elapsed_s() * 1000.0) / 1000.0}};
                    return j.dump() + "\n";
                  }
-                 return "sealsend: " + dropped_lines_text(lines) + "\n";
+                 return options_.program + ": " + dropped_lines_text(lines) + "\n";
                }}) {}
 
 double Reporter::elapsed_s() const {
@@ -98,7 +98,7 @@ void Reporter::info(const std::string& text) {
     event({{"event", "info"}, {"text", text}});
     return;
   }
-  out_line("sealsend: " + text + "\n");
+  out_line(options_.program + ": " + text + "\n");
   draw_bar(true);
 }
 
@@ -106,7 +106,7 @@ void Reporter::error(const std::string& text) {
   if (options_.json) keep_event({{"event", "error"}, {"text", text}});
   const std::string clear = clear_bar();
   if (!clear.empty()) output_.keep(STDOUT_FILENO, clear);
-  output_.keep(STDERR_FILENO, "sealsend: error: " + text + "\n");
+  output_.keep(STDERR_FILENO, options_.program + ": error: " + text + "\n");
 }
 
 void Reporter::text(const std::string& text) { output_.keep(STDOUT_FILENO, clear_bar() + text); }

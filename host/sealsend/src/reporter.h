@@ -30,6 +30,7 @@ struct ReporterOptions {
   bool verbose = false;  // hex-dump every frame on stderr
   bool tty = false;      // stdout is a terminal: live progress bar
   bool quiet_hello = false;  // the controller's HELLO only with --verbose (machine verbs)
+  std::string program = "sealsend";  // the prefix of its lines ("sealcal" for sealcal teach)
 };
 
 class Reporter : public sender::SessionObserver {
