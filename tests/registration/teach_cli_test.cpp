@@ -301,6 +301,23 @@ TEST(SealcalTeachSim, QLeavesWithoutWriting) {
   EXPECT_FALSE(exists(yml));
 }
 
+// The controller silent mid-teach (sealsim stopped): the link is lost, sealcal says so, writes nothing.
+TEST(SealcalTeachSim, ALostLinkEndsTheTeachWithNothingWritten) {
+  TempDir dir("sealcal_teach");
+  Sealsim sim(dir, {"--speed", "20", "--seed", "116"});
+  const std::string yml = dir.file("machine.yml");
+  TerminalRun run({"teach", "--port", sim.pty(), "--home", "-o", yml});
+  if (run.wait_for_text("does not know HOME", seconds(10))) GTEST_SKIP() << run.screen();
+  ASSERT_TRUE(run.wait_for_text("and press Enter", seconds(20))) << run.screen();
+  run.keys("\r");
+  ASSERT_TRUE(run.wait_for_text("marker 0 recorded at", seconds(5))) << run.screen();
+  sim.signal(SIGSTOP);  // no frame any more: lost after the 2 s link timeout
+  ASSERT_EQ(run.wait(seconds(20)), 5) << run.screen();
+  EXPECT_TRUE(contains(run.screen(), "jogging: ")) << run.screen();
+  EXPECT_TRUE(contains(run.screen(), "nothing written to " + yml)) << run.screen();
+  EXPECT_FALSE(exists(yml));
+}
+
 TEST(SealcalTeachSim, AnUnhomedMachineIsRefusedWithoutHome) {
   TempDir dir("sealcal_teach");
   Sealsim sim(dir, {"--speed", "20", "--seed", "113"});

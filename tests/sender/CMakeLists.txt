@@ -25,6 +25,14 @@ if(TARGET sealsend_ports)
   gtest_discover_tests(port_choice_tests DISCOVERY_TIMEOUT 30)
 endif()
 
+# The jog's keys (sealsend_machine, shared by sealsend jog and sealcal teach).
+if(TARGET sealsend_machine)
+  add_executable(jog_keys_tests jog_keys_test.cpp)
+  target_link_libraries(jog_keys_tests PRIVATE sealsend_machine GTest::gtest_main)
+  autoseal_warnings(jog_keys_tests)
+  gtest_discover_tests(jog_keys_tests DISCOVERY_TIMEOUT 30)
+endif()
+
 # Integration: the sealsend program against sealsim over a real pty (and against nothing).
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)
