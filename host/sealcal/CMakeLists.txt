@@ -12,9 +12,11 @@ add_executable(sealcal
   board_command.cpp
   camera_command.cpp
   check_command.cpp
+  teach_command.cpp
 )
 target_link_libraries(sealcal PRIVATE autoseal_registration CLI11::CLI11)
 target_link_libraries(sealcal PRIVATE autoseal_codes_file PkgConfig::SEALCAL_PRINT)
+target_link_libraries(sealcal PRIVATE sealsend_machine)  # teach: sealsend's port, sessions and jog
 autoseal_warnings(sealcal)
 # GCC 12 reports a false null dereference inside CLI11's string splitting (as sealsim notes); every
 # sealcal file includes CLI11 through commands.h.
