@@ -157,8 +157,8 @@ TEST_F(RegisteredCli, WithMachineYmlTheCodesAreOnTheMachinesLattice) {
   EXPECT_NEAR(std::remainder(codes.start_machine_mm->x, 1.25), 0.0, 1e-9) << "a machine lattice point";
   EXPECT_NEAR(std::remainder(codes.start_machine_mm->y, 1.25), 0.0, 1e-9);
   const cv::Point2d start_field = placement.to_field({codes.start_machine_mm->x, codes.start_machine_mm->y});
-  EXPECT_NEAR(codes.start_mm->x, start_field.x, 1e-6);
-  EXPECT_NEAR(codes.start_mm->y, start_field.y, 1e-6);
+  EXPECT_NEAR(codes.start_mm->x, start_field.x, 0.0005) << "written to 0.001 mm";
+  EXPECT_NEAR(codes.start_mm->y, start_field.y, 0.0005);
   std::vector<cv::Point2d> path, truth;
   cv::Point2d p(codes.start_machine_mm->x, codes.start_machine_mm->y);
   for (const DirectionCode code : codes.codes) {
