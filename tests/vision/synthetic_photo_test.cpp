@@ -93,7 +93,8 @@ std::vector<Case> cases() {
   const cv::Size small(320, 240);
   const cv::Size large(1600, 1200);
   for (const PartKind kind : {PartKind::kRoundedRectangle, PartKind::kChamferedCover, PartKind::kLBracket,
-                              PartKind::kPlateWithEars, PartKind::kEngineBlock}) {
+                              PartKind::kPlateWithEars, PartKind::kEngineBlock, PartKind::kFilletedEars,
+                              PartKind::kFilletedL}) {
     for (const cv::Size size : {small, large}) {
       out.push_back({std::string(scene::to_string(kind)) + "_" + std::to_string(size.width) + "_contour", make(kind, size), Method::kContour});
     }
@@ -123,6 +124,27 @@ std::vector<Case> cases() {
   with("everything_640", PartKind::kEngineBlock, cv::Size(640, 480), [](SceneOptions& o) {
     o.stray_washer = true; o.shadow = true; o.glare = true; o.noise_sigma = 3; o.jpeg_quality = 80; o.rotation_deg = 5;
   });
+  // Small concave fillets (2 to 6 mm) and rounded corners, field mode's weakest case at 1.25 mm/px:
+  // turned and shifted by fractions of a pixel so the fillets fall differently on the pixel grid.
+  const struct {
+    const char* name;
+    PartKind kind;
+    double rotation_deg;
+    cv::Point2d centre_mm;
+  } fillet_scenes[] = {
+      {"filleted_ears_rot7_320", PartKind::kFilletedEars, 7.0, {200.4, -150.3}},
+      {"filleted_ears_rotm24_320", PartKind::kFilletedEars, -24.0, {199.1, -149.6}},
+      {"filleted_ears_rot45_320", PartKind::kFilletedEars, 45.0, {200.7, -150.9}},
+      {"filleted_ears_rot90_320", PartKind::kFilletedEars, 90.0, {201.6, -149.2}},
+      {"filleted_l_rot12_320", PartKind::kFilletedL, 12.0, {200.9, -150.5}},
+      {"filleted_l_rotm31_320", PartKind::kFilletedL, -31.0, {199.4, -150.2}},
+      {"filleted_l_rot180_320", PartKind::kFilletedL, 180.0, {200.3, -149.5}},
+      {"filleted_l_shift_320", PartKind::kFilletedL, 0.0, {200.6, -150.6}},
+  };
+  for (const auto& f : fillet_scenes) {
+    with(f.name, f.kind, small, [&](SceneOptions& o) { o.rotation_deg = f.rotation_deg; o.centre_mm = f.centre_mm; });
+  }
+  with("filleted_ears_jpeg_1600", PartKind::kFilletedEars, large, [](SceneOptions& o) { o.rotation_deg = 13; o.jpeg_quality = 85; });
   with("camera_4000", PartKind::kEngineBlock, cv::Size(4000, 3000), [](SceneOptions& o) { o.jpeg_quality = 90; o.noise_sigma = 3; });
   return out;
 }

@@ -15,6 +15,14 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+double degrees(cv::Point2d d) { return std::atan2(d.y, d.x) * 180.0 / kPi; }
+double wrap180(double a) {
+  while (a > 180.0) a -= 360.0;
+  while (a <= -180.0) a += 360.0;
+  return a;
+}
+cv::Point2d unit(cv::Point2d d) { return d / std::hypot(d.x, d.y); }
+
 class OutlineBuilder {
  public:
   void line_to(double x, double y) { points_.emplace_back(x, y); }
@@ -26,6 +34,56 @@ class OutlineBuilder {
       const double a = a0 * kPi / 180.0 + sweep * i / n;
       points_.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
     }
+  }
+  // Arc about (cx, cy) from a0 degrees through a signed sweep (negative: clockwise).
+  void sweep(double cx, double cy, double r, double a0, double sweep_deg) { arc(cx, cy, r, a0, a0 + sweep_deg); }
+  // The corner at `c`, reached along `u` and left along `v` (unit vectors), rounded with radius r: the
+  // arc tangent to both lines (convex or concave alike); r = 0 keeps the sharp corner.
+  void round_corner(cv::Point2d c, cv::Point2d u, cv::Point2d v, double r) {
+    const double cross = u.x * v.y - u.y * v.x;
+    const double turn = std::atan2(cross, u.dot(v));  // signed, radians; > 0 turns left
+    if (r <= 0.0 || std::abs(turn) < 1e-9) {
+      points_.push_back(c);
+      return;
+    }
+    const double t = r * std::tan(std::abs(turn) / 2.0);
+    const cv::Point2d t1 = c - u * t;
+    const cv::Point2d normal = turn > 0 ? cv::Point2d(-u.y, u.x) : cv::Point2d(u.y, -u.x);
+    const cv::Point2d centre = t1 + normal * r;
+    sweep(centre.x, centre.y, r, degrees(t1 - centre), turn * 180.0 / kPi);
+  }
+  // A polygon whose vertex i is rounded with radius radii[i] (0: sharp), in the polygon's order.
+  void rounded_polygon(const std::vector<cv::Point2d>& vertices, const std::vector<double>& radii) {
+    const size_t n = vertices.size();
+    for (size_t i = 0; i < n; ++i) {
+      const cv::Point2d prev = vertices[(i + n - 1) % n];
+      const cv::Point2d next = vertices[(i + 1) % n];
+      round_corner(vertices[i], unit(vertices[i] - prev), unit(next - vertices[i]), radii[i]);
+    }
+  }
+  // A bolt ear (a circle of radius r about (cx, ye)) on a horizontal edge at y = ye, bulging to +y
+  // (side = 1, the edge run left to right) or -y (side = -1, run right to left), blended into the edge
+  // by concave fillets: radius in_r where the outline arrives, out_r where it leaves. Each fillet is
+  // tangent to the edge and to the ear's circle (outside it).
+  void filleted_ear(double cx, double ye, double r, int side, double in_r, double out_r) {
+    const double s = side;
+    const cv::Point2d ear(cx, ye);
+    const double d_in = std::sqrt((r + in_r) * (r + in_r) - in_r * in_r);
+    const double d_out = std::sqrt((r + out_r) * (r + out_r) - out_r * out_r);
+    const cv::Point2d f_in(cx - s * d_in, ye + s * in_r);
+    const cv::Point2d f_out(cx + s * d_out, ye + s * out_r);
+    // In: from the edge (below/above the fillet's centre) round to the ear, the short way.
+    const double in_start = -90.0 * s;
+    sweep(f_in.x, f_in.y, in_r, in_start, wrap180(degrees(ear - f_in) - in_start));
+    // Over the ear, clockwise (for the clockwise outline) from one fillet's contact to the other's.
+    const double ear_start = degrees(f_in - ear);
+    double ear_sweep = degrees(f_out - ear) - ear_start;
+    while (ear_sweep >= 0.0) ear_sweep -= 360.0;
+    while (ear_sweep < -360.0) ear_sweep += 360.0;
+    sweep(cx, ye, r, ear_start, ear_sweep);
+    // Out: from the ear back down (up) to the edge.
+    const double out_start = degrees(ear - f_out);
+    sweep(f_out.x, f_out.y, out_r, out_start, wrap180(-90.0 * s - out_start));
   }
   std::vector<cv::Point2d> take() { return std::move(points_); }
 
@@ -98,6 +156,21 @@ std::vector<cv::Point2d> local_outline(PartKind kind) {
       b.arc(-150, -30, 16, -90, -270);
       b.line_to(-150, 55);
       break;
+    case PartKind::kFilletedEars:
+      b.round_corner({-110, 70}, {0, 1}, {1, 0}, 6);
+      b.filleted_ear(-70, 70, 22, 1, 2, 3);
+      b.filleted_ear(70, 70, 22, 1, 4, 6);
+      b.round_corner({110, 70}, {1, 0}, {0, -1}, 4);
+      b.round_corner({110, -70}, {0, -1}, {-1, 0}, 8);
+      b.filleted_ear(70, -70, 22, -1, 5, 2.5);
+      b.filleted_ear(-70, -70, 22, -1, 3, 6);
+      b.round_corner({-110, -70}, {-1, 0}, {0, 1}, 5);
+      break;
+    case PartKind::kFilletedL:
+      b.rounded_polygon({{-120, 90}, {-40, 90}, {-40, -20}, {120, -20}, {120, -45}, {90, -45}, {90, -65}, {120, -65},
+                         {120, -90}, {-120, -90}},
+                        {6, 4, 3, 5, 2, 6, 2, 3, 8, 3});
+      break;
   }
   return b.take();
 }
@@ -120,10 +193,12 @@ std::vector<Feature> local_features(PartKind kind) {
               {Feature::kBoltHead, {110, -65}, {}, 7}, {Feature::kRib, {0, -70}, {100, 40}, 6},
               {Feature::kGroove, {-115, 45}, {0, 45}, 3}};
     case PartKind::kLBracket:
+    case PartKind::kFilletedL:
       return {{Feature::kHole, {-80, 50}, {}, 15}, {Feature::kHole, {70, -55}, {}, 12},
               {Feature::kBoltHead, {-80, -55}, {}, 8}, {Feature::kRib, {-110, -80}, {-50, -30}, 6},
               {Feature::kGroove, {-80, 80}, {-80, 75}, 3}};
     case PartKind::kPlateWithEars:
+    case PartKind::kFilletedEars:
       return {{Feature::kHole, {-70, 78}, {}, 8}, {Feature::kHole, {70, 78}, {}, 8},
               {Feature::kHole, {-70, -78}, {}, 8}, {Feature::kHole, {70, -78}, {}, 8},
               {Feature::kHole, {0, 0}, {}, 30}, {Feature::kRib, {-90, -50}, {-90, 50}, 6},
@@ -240,6 +315,8 @@ const char* to_string(PartKind kind) {
     case PartKind::kLBracket: return "l_bracket";
     case PartKind::kPlateWithEars: return "plate_with_ears";
     case PartKind::kEngineBlock: return "engine_block";
+    case PartKind::kFilletedEars: return "filleted_ears";
+    case PartKind::kFilletedL: return "filleted_l";
   }
   return "?";
 }

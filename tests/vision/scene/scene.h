@@ -17,6 +17,11 @@ enum class PartKind {
   kLBracket,          // 240 x 180 mm L: 80 mm upright on the left, 70 mm foot at the bottom
   kPlateWithEars,     // 220 x 140 mm plate, two bolt ears (r 22 mm) on the top edge and two below
   kEngineBlock,       // an engine-block-like casting: ears on every side, a bay, a step, a boss
+  // Cast-like fillets (field mode's weakest case at 320x240, 1.25 mm/px):
+  kFilletedEars,      // kPlateWithEars' plate and ears, each ear blended into the plate by concave
+                      // fillets of 2 to 6 mm radius, the plate's corners rounded (4 to 8 mm)
+  kFilletedL,         // kLBracket's L, the inward turn filleted (3 mm), a 30 x 20 mm slot in the
+                      // foot's end with 2 and 6 mm fillets, the outer corners rounded (3 to 8 mm)
 };
 
 const char* to_string(PartKind kind);
