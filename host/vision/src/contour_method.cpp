@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -33,6 +34,13 @@ double sample(const cv::Mat& grey, double x, double y) {
   const double top = row0[x0] + fx * (row0[x1] - row0[x0]);
   const double bottom = row1[x0] + fx * (row1[x1] - row1[x0]);
   return top + fy * (bottom - top);
+}
+
+double distance_to_segment(cv::Point2d p, cv::Point2d a, cv::Point2d b) {
+  const cv::Point2d d = b - a;
+  const double length2 = d.dot(d);
+  const double t = length2 > 0 ? std::clamp((p - a).dot(d) / length2, 0.0, 1.0) : 0.0;
+  return std::hypot(p.x - a.x - d.x * t, p.y - a.y - d.y * t);
 }
 
 }  // namespace
@@ -356,6 +364,7 @@ void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
   constexpr int kFitLength = 6;     // points per side fitted with a line
   constexpr int kMaxRegion = 12;    // a longer turning stretch is a curve, not a corner
   constexpr double kTurnDegrees = 35.0;
+  constexpr double kMaxBlurCutPx = 1.1;  // full px; sharp corners measured 0.7-1.03 px at 320x240
   if (n < 4 * (kFitLength + kTurnSpan)) {
     return;
   }
@@ -436,6 +445,13 @@ void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
     const cv::Point2d corner = pa + da * t;
     const cv::Point2d middle = at((region.first + region.last) / 2);
     if (std::hypot(corner.x - middle.x, corner.y - middle.y) > 3.5 * spacing_px) continue;
+    // How far the outline passes from the corner: the optical blur cuts a sharp corner by about
+    // 0.8 sigma (half a pixel for a focused lens), a cast fillet or a rounded corner of radius r by
+    // r (1 / sin(between / 2) - 1) (2.1 mm for a 5 mm corner at 90 degrees). Only the blur's cut is
+    // undone: a round the photo resolves is the part's own shape.
+    double gap = std::numeric_limits<double>::infinity();
+    for (int i = region.first - 1; i <= region.last; ++i) gap = std::min(gap, distance_to_segment(corner, at(i), at(i + 1)));
+    if (gap > kMaxBlurCutPx) continue;
     for (int i = region.first; i <= region.last; ++i) remove[static_cast<size_t>(i % n)] = 1;
     corners.emplace_back(((region.first + region.last) / 2) % n, corner);
   }
