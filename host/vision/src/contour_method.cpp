@@ -364,6 +364,7 @@ void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
   constexpr int kFitLength = 6;     // points per side fitted with a line
   constexpr int kMaxRegion = 12;    // a longer turning stretch is a curve, not a corner
   constexpr double kTurnDegrees = 35.0;
+  const double kStraightCos = std::cos(8.0 * CV_PI / 180.0);  // a side's two windows agree within 8 deg
   constexpr double kMaxBlurCutPx = 1.1;  // full px; sharp corners measured 0.7-1.03 px at 320x240
   if (n < 4 * (kFitLength + kTurnSpan)) {
     return;
@@ -434,6 +435,18 @@ void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
     fit(right_from, right_to, b);
     const cv::Point2d da(a[0], a[1]);
     const cv::Point2d db(b[0], b[1]);
+    // Both sides must be lines: where the next points out (if free of turns) run in another direction,
+    // that side is an arc (a bolt ear meeting the plate through a fillet), and the "corner" of its
+    // chord and the other side's line is no corner of the part.
+    auto curves_away = [&](int from, int to, cv::Point2d direction) {
+      for (int i = from; i <= to; ++i) {
+        if (turning[static_cast<size_t>(((i % n) + n) % n)]) return false;
+      }
+      cv::Vec4f outer;
+      fit(from, to, outer);
+      return std::abs(direction.dot(cv::Point2d(outer[0], outer[1]))) < kStraightCos;
+    };
+    if (curves_away(left_from - kFitLength, left_from - 1, da) || curves_away(right_to + 1, right_to + kFitLength, db)) continue;
     const double cross = da.x * db.y - da.y * db.x;
     const double angle = std::abs(std::asin(std::clamp(cross, -1.0, 1.0))) * 180.0 / CV_PI;
     const double dot = da.dot(db);
