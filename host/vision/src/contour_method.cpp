@@ -358,14 +358,60 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   return out;
 }
 
-void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
+double edge_blur_px(const cv::Mat& grey, const std::vector<cv::Point2d>& outline) {
+  CV_Assert(grey.type() == CV_8UC1);
+  const int n = static_cast<int>(outline.size());
+  constexpr int kSpan = 3;         // neighbours each side for the normal
+  constexpr double kH = 0.25;      // profile sample spacing, px
+  constexpr int kHalf = 20;        // +/- 5 px
+  std::vector<double> widths;
+  std::vector<double> profile(2 * kHalf + 1);
+  const int stride = std::max(1, n / 200);
+  for (int i = 0; i < n; i += stride) {
+    const cv::Point2d a = outline[static_cast<size_t>((i - kSpan + n) % n)];
+    const cv::Point2d b = outline[static_cast<size_t>((i + kSpan) % n)];
+    const cv::Point2d c = outline[static_cast<size_t>(i)];
+    cv::Point2d t = b - a;
+    const double length = std::hypot(t.x, t.y);
+    if (length < 1e-9) continue;
+    t /= length;
+    // Straight stretches only: the point lies on the chord of its neighbours.
+    const cv::Point2d off = c - a;
+    if (std::abs(off.x * t.y - off.y * t.x) > 0.15) continue;
+    const cv::Point2d normal(t.y, -t.x);
+    for (int j = -kHalf; j <= kHalf; ++j) profile[static_cast<size_t>(j + kHalf)] = sample(grey, c.x + normal.x * j * kH, c.y + normal.y * j * kH);
+    const double lo_end = 0.5 * (profile[0] + profile[1]);
+    const double hi_end = 0.5 * (profile[profile.size() - 1] + profile[profile.size() - 2]);
+    const double contrast = hi_end - lo_end;
+    if (std::abs(contrast) < 20.0) continue;
+    // The rise from 25 % to 75 % of the step (1.35 sigma for a Gaussian edge), first crossings
+    // outward from the middle.
+    auto crossing = [&](double fraction) {
+      const double level = lo_end + fraction * contrast;
+      for (int j = 0; j < 2 * kHalf; ++j) {
+        const double u = profile[static_cast<size_t>(j)] - level;
+        const double v = profile[static_cast<size_t>(j + 1)] - level;
+        if ((u <= 0) != (v <= 0)) return (j + u / (u - v)) * kH;
+      }
+      return -1.0;
+    };
+    const double q1 = crossing(0.25);
+    const double q3 = crossing(0.75);
+    if (q1 < 0 || q3 < 0) continue;
+    widths.push_back(std::abs(q3 - q1) / 1.349);
+  }
+  if (widths.size() < 8) return 0.0;
+  std::nth_element(widths.begin(), widths.begin() + static_cast<std::ptrdiff_t>(widths.size() / 2), widths.end());
+  return widths[widths.size() / 2];
+}
+
+void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px, double max_blur_cut_px) {
   const int n = static_cast<int>(outline.size());
   constexpr int kTurnSpan = 3;      // points on each side used to measure the turn
   constexpr int kFitLength = 6;     // points per side fitted with a line
   constexpr int kMaxRegion = 12;    // a longer turning stretch is a curve, not a corner
   constexpr double kTurnDegrees = 35.0;
   const double kStraightCos = std::cos(8.0 * CV_PI / 180.0);  // a side's two windows agree within 8 deg
-  constexpr double kMaxBlurCutPx = 1.1;  // full px; sharp corners measured 0.7-1.03 px at 320x240
   if (n < 4 * (kFitLength + kTurnSpan)) {
     return;
   }
@@ -462,9 +508,13 @@ void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px) {
     // 0.8 sigma (half a pixel for a focused lens), a cast fillet or a rounded corner of radius r by
     // r (1 / sin(between / 2) - 1) (2.1 mm for a 5 mm corner at 90 degrees). Only the blur's cut is
     // undone: a round the photo resolves is the part's own shape.
+    // The outline has a point per working px (`spacing_px` full px): the limit is in working px, so a
+    // corner counts as sharp below the same radius in mm at every photo size (the working px is about
+    // half a lattice step: rounds under ~3 mm at 320x240, ~1.7 mm from 640 px across up).
+    const double cut_limit = max_blur_cut_px * std::max(1.0, spacing_px);
     double gap = std::numeric_limits<double>::infinity();
     for (int i = region.first - 1; i <= region.last; ++i) gap = std::min(gap, distance_to_segment(corner, at(i), at(i + 1)));
-    if (gap > kMaxBlurCutPx) continue;
+    if (gap > cut_limit) continue;
     for (int i = region.first; i <= region.last; ++i) remove[static_cast<size_t>(i % n)] = 1;
     corners.emplace_back(((region.first + region.last) / 2) % n, corner);
   }

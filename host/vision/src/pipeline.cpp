@@ -22,6 +22,8 @@ namespace {
 // Detection runs at about half a lattice step per pixel (never coarser than 640 px across the field):
 // finer pixels add Canny cost without changing the lattice path; the outline is refined on the full
 // photo afterwards.
+constexpr double kFocusedBlurPx = 0.95;  // edge_blur_px of the synthetic photos: 0.77-0.90
+
 int working_scale_for(double mm_per_px, const SealpathOptions& options) {
   const double target_mm_per_px = std::min(options.step_mm / 2.0, options.field.width_mm / 640.0);
   return std::max(1, static_cast<int>(std::floor(target_mm_per_px / mm_per_px + 1e-9)));
@@ -59,7 +61,15 @@ void detect_with_contours(const cv::Mat& grey, const SealpathOptions& options, c
     throw VisionError(VisionErrorKind::kNoPart, message.str());
   }
   result.outline_px = refine_outline(full, part.contour, scale);
-  restore_corners(result.outline_px, scale);
+  // Which turns are blurred sharp corners (restored) and which are the part's own rounds (kept)? The
+  // outline passes a sharp corner by about 1.1 px at a focused lens's blur (the synthetic photos'
+  // edges measure sigma 0.77-0.90 px here), more in a blurrier photo, and at least 1.1 target working
+  // px (0.69 mm at the default step) where the pixels are finer than that: a round whose cut is
+  // smaller (a radius under ~1.7 mm, ~3 mm at 320x240) cannot be told from a sharp corner.
+  const double blur = edge_blur_px(full, result.outline_px);
+  const double target_mm = std::min(options.step_mm / 2.0, options.field.width_mm / 640.0);
+  const double limit_px = 1.1 * std::max({1.0, blur / kFocusedBlurPx, static_cast<double>(scale), target_mm / frame.mm_per_px});
+  restore_corners(result.outline_px, scale, limit_px / scale);
 }
 
 void detect_with_paper_method(const cv::Mat& grey, const SealpathOptions& options, SealpathResult& result) {

@@ -55,7 +55,16 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
 // (cv::fitLine) and, if the lines meet at 25..155 degrees close to the turn, replace the rounded points
 // by their intersection. Gentle curves (bolt ears, fillets) are left alone. `spacing_px` is the
 // typical distance between consecutive points.
-void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px);
+//
+// Only the blur's cut is undone: a corner the outline passes further than `max_blur_cut_px` (full
+// px) from is a real round (a cast fillet, a rounded corner) and stays round; both sides must also be
+// lines (an arc's chord meeting a line is no corner). The default suits a focused lens (sigma about
+// 0.7 px); for a blurrier view scale it with edge_blur_px.
+void restore_corners(std::vector<cv::Point2d>& outline, double spacing_px, double max_blur_cut_px = 1.1);
+
+// The optical blur of the photo along an outline (full-resolution px): the median over straight
+// stretches of the 25-75 % rise of the edge, as a Gaussian sigma. 0 when too few stretches qualify.
+double edge_blur_px(const cv::Mat& grey, const std::vector<cv::Point2d>& outline);
 
 }  // namespace autoseal::vision
 
