@@ -319,6 +319,72 @@ TEST(ContourMethod, CornerRestorationSharpensPolygonCorners) {
   }
 }
 
+// A rectangle with corners of radius r, a point every px (an outline from refine_outline at scale 1).
+std::vector<cv::Point2d> rounded_rectangle(double w, double h, double r) {
+  std::vector<cv::Point2d> out;
+  auto side = [&](cv::Point2d a, cv::Point2d b) {
+    const int n = static_cast<int>(std::lround(std::hypot(b.x - a.x, b.y - a.y)));
+    for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  };
+  auto arc = [&](cv::Point2d c, double a0) {
+    const int n = std::max(2, static_cast<int>(std::lround(r * CV_PI / 2)));
+    for (int i = 0; i < n; ++i) {
+      const double a = (a0 + 90.0 * i / n) * CV_PI / 180.0;
+      out.emplace_back(c.x + r * std::cos(a), c.y + r * std::sin(a));
+    }
+  };
+  side({r, 0}, {w - r, 0});
+  arc({w - r, r}, 270);
+  side({w, r}, {w, h - r});
+  arc({w - r, h - r}, 0);
+  side({w - r, h}, {r, h});
+  arc({r, h - r}, 90);
+  side({0, h - r}, {0, r});
+  arc({r, r}, 180);
+  return out;
+}
+
+double nearest(const std::vector<cv::Point2d>& outline, cv::Point2d p) {
+  double best = 1e9;
+  for (const cv::Point2d& q : outline) best = std::min(best, std::hypot(p.x - q.x, p.y - q.y));
+  return best;
+}
+
+TEST(ContourMethod, CornerRestorationKeepsRealRounds) {
+  // Radius 3.5 px: the outline passes the corner by 1.45 px, more than a focused lens's blur cuts
+  // (about 0.5-1 px), so it is the part's own round (a cast fillet) and must stay round.
+  std::vector<cv::Point2d> outline = rounded_rectangle(60, 40, 3.5);
+  restore_corners(outline, 1.0);
+  for (const cv::Point2d corner : {cv::Point2d(60, 0), cv::Point2d(60, 40), cv::Point2d(0, 40), cv::Point2d(0, 0)}) {
+    EXPECT_GT(nearest(outline, corner), 1.3) << corner << " was sharpened";
+  }
+  // The same outline with a limit for a very blurry photo (2.5 px) is sharpened.
+  std::vector<cv::Point2d> blurry = rounded_rectangle(60, 40, 3.5);
+  restore_corners(blurry, 1.0, 2.5);
+  EXPECT_LT(nearest(blurry, {60, 40}), 0.3);
+}
+
+TEST(ContourMethod, EdgeBlurMeasuresTheLensSigma) {
+  for (const double sigma : {0.7, 1.2, 2.0}) {
+    // A 120 x 80 px bright square, area-sampled from 8x finer, blurred with the given sigma.
+    cv::Mat fine(200 * 8, 200 * 8, CV_32F, cv::Scalar(40));
+    cv::rectangle(fine, cv::Rect(40 * 8, 60 * 8, 120 * 8, 80 * 8), cv::Scalar(200), cv::FILLED);
+    cv::Mat image;
+    cv::resize(fine, image, cv::Size(200, 200), 0, 0, cv::INTER_AREA);
+    cv::GaussianBlur(image, image, cv::Size(), sigma, sigma);
+    image.convertTo(image, CV_8U);
+    std::vector<cv::Point2d> outline;
+    for (int x = 40; x < 160; ++x) outline.emplace_back(x, 59.5);
+    for (int y = 60; y < 140; ++y) outline.emplace_back(159.5, y);
+    for (int x = 160; x > 40; --x) outline.emplace_back(x, 139.5);
+    for (int y = 140; y > 60; --y) outline.emplace_back(39.5, y);
+    const double measured = edge_blur_px(image, outline);
+    std::printf("edge blur: sigma %.2f -> measured %.3f px\n", sigma, measured);
+    // The pixel's own area and the bilinear profile add about 0.3 px (in quadrature) at small sigma.
+    EXPECT_NEAR(measured, std::sqrt(sigma * sigma + 0.3 * 0.3), 0.2) << sigma;
+  }
+}
+
 // ---- Stage 5: field frame ----
 
 TEST(FieldFrame, PaperScaleAndAspectCheck) {
