@@ -11,17 +11,12 @@
 #include <opencv2/calib3d.hpp>
 
 #include "autoseal/registration/field_mat.h"
+#include "test_camera.h"
 
 namespace autoseal::registration {
 namespace {
 
-CameraModel webcam() {
-  CameraModel c;
-  c.camera_matrix = cv::Matx33d(1000, 0, 652, 0, 1000, 471, 0, 0, 1);
-  c.distortion = (cv::Mat_<double>(1, 5) << -0.3, 0.12, 0.0005, -0.0003, -0.02);
-  c.image_size = cv::Size(1280, 960);
-  return c;
-}
+CameraModel webcam() { return testing::distorted_webcam(); }
 
 // A camera `height` mm above field point (cx, cy), looking down, tilted by `tilt_deg` about the
 // field's X axis, and turned by `yaw_deg` about the vertical.

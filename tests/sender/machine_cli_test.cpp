@@ -36,8 +36,9 @@ struct TracePoint {
   double t_s;
 };
 
-std::vector<TracePoint> read_trace_points(const std::string& path) {
-  std::vector<TracePoint> rows;
+// The rows of a CSV file after its header, each split at its commas.
+std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
@@ -46,6 +47,14 @@ std::vector<TracePoint> read_trace_points(const std::string& path) {
     std::vector<std::string> cells;
     std::string cell;
     while (std::getline(s, cell, ',')) cells.push_back(cell);
+    rows.push_back(std::move(cells));
+  }
+  return rows;
+}
+
+std::vector<TracePoint> read_trace_points(const std::string& path) {
+  std::vector<TracePoint> rows;
+  for (const auto& cells : csv_rows(path)) {
     if (cells.size() < 8) continue;
     rows.push_back({static_cast<uint32_t>(std::stoul(cells[0])), std::stoi(cells[2]), std::stoi(cells[3]),
                     std::stod(cells[4]), std::stod(cells[5]), std::stod(cells[6])});
@@ -62,14 +71,7 @@ struct CarriageSample {
 
 std::vector<CarriageSample> read_running_samples(const std::string& path) {
   std::vector<CarriageSample> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    std::vector<std::string> cells;
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
+  for (const auto& cells : csv_rows(path)) {
     if (cells.size() >= 4 && cells[3] == "RUNNING") rows.push_back({std::stod(cells[0]), std::stod(cells[1]), std::stod(cells[2])});
   }
   return rows;
