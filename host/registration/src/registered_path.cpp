@@ -83,6 +83,21 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   cv::Mat light;
   cv::threshold(view_grey, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   cv::morphologyEx(light, light, cv::MORPH_OPEN, disc(kOpeningMm / mm_per_px));
+  // The view of a tall part's plane reaches past the mat, onto the table around it (as light as a
+  // face, and larger): light that touches the view's edge is not the part (a part at the field's
+  // edge is refused anyway), unless nothing else is light.
+  cv::Mat inside = light.clone();
+  for (int x = 0; x < inside.cols; ++x) {
+    for (const int y : {0, inside.rows - 1}) {
+      if (inside.at<uint8_t>(y, x)) cv::floodFill(inside, cv::Point(x, y), cv::Scalar(0));
+    }
+  }
+  for (int y = 0; y < inside.rows; ++y) {
+    for (const int x : {0, inside.cols - 1}) {
+      if (inside.at<uint8_t>(y, x)) cv::floodFill(inside, cv::Point(x, y), cv::Scalar(0));
+    }
+  }
+  if (cv::countNonZero(inside) > 0) light = inside;
   const cv::Mat face = largest_region(light);
   if (cv::countNonZero(face) == 0) {
     throw VisionError(VisionErrorKind::kNoPart, "no part found: nothing on the mat is lighter than the mat");
