@@ -234,8 +234,11 @@ class PolygonGrid {
       max_y = std::max(max_y, p.y);
     }
     cell_ = std::max({2.0, (max_x - min_x) / 400.0, (max_y - min_y) / 400.0});
-    x0_ = min_x - cell_;
-    y0_ = min_y - cell_;
+    // The grid is offset by an odd fraction of a cell: with a cell centre exactly on an edge (an
+    // axis-parallel edge at a whole mm, 2 mm cells from a whole-mm corner) its inside flag is
+    // ambiguous, and the whole cell came out flipped (a 1 mm strip of wall inside the top face).
+    x0_ = min_x - 1.0137 * cell_;
+    y0_ = min_y - 1.0291 * cell_;
     nx_ = static_cast<int>(std::ceil((max_x - min_x) / cell_)) + 2;
     ny_ = static_cast<int>(std::ceil((max_y - min_y) / cell_)) + 2;
     x1_ = x0_ + nx_ * cell_;
