@@ -222,6 +222,13 @@ void save_crop(const std::string& file, const cv::Mat& photo, const CameraModel&
   draw(truth, {0, 200, 0});
   draw(r.field.outline_mm, {0, 0, 255});
   cv::imwrite(file, crop);
+  // And the photo there.
+  const cv::Point2d px = reg::project_to_photo(camera, r.fit.pose, cv::Point3d(at.x, at.y, h));
+  const cv::Rect around = cv::Rect(static_cast<int>(px.x) - 40, static_cast<int>(px.y) - 40, 80, 80) & cv::Rect({}, photo.size());
+  cv::Mat photo_crop;
+  cv::resize(photo(around), photo_crop, {}, 8, 8, cv::INTER_NEAREST);
+  cv::circle(photo_crop, (cv::Point2d(px.x - around.x, px.y - around.y) + cv::Point2d(0.5, 0.5)) * 8, 6, {0, 0, 255}, 1);
+  cv::imwrite(file.substr(0, file.size() - 4) + "_photo.png", photo_crop);
 }
 
 double median(std::vector<double> v);
