@@ -84,8 +84,10 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   cv::threshold(view_grey, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   cv::morphologyEx(light, light, cv::MORPH_OPEN, disc(kOpeningMm / mm_per_px));
   // The view of a tall part's plane reaches past the mat, onto the table around it (as light as a
-  // face, and larger): light that touches the view's edge is not the part (a part at the field's
-  // edge is refused anyway), unless nothing else is light.
+  // face, and larger): light that touches the view's edge is left out (a part at the field's edge
+  // is refused anyway) if what remains is larger than anything printed on the mat (twice a marker's
+  // white square). Otherwise the part's face itself meets the table there (the table seen beside
+  // it) and stays, as before.
   cv::Mat inside = light.clone();
   for (int x = 0; x < inside.cols; ++x) {
     for (const int y : {0, inside.rows - 1}) {
@@ -97,8 +99,10 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
       if (inside.at<uint8_t>(y, x)) cv::floodFill(inside, cv::Point(x, y), cv::Scalar(0));
     }
   }
-  if (cv::countNonZero(inside) > 0) light = inside;
-  const cv::Mat face = largest_region(light);
+  cv::Mat face = largest_region(inside);
+  if (cv::countNonZero(face) * mm_per_px * mm_per_px < 2 * FieldMat::kMarkerMargin * FieldMat::kMarkerMargin) {
+    face = largest_region(light);
+  }
   if (cv::countNonZero(face) == 0) {
     throw VisionError(VisionErrorKind::kNoPart, "no part found: nothing on the mat is lighter than the mat");
   }
