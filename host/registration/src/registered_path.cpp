@@ -30,6 +30,9 @@ constexpr double kFaceThresholdFraction = 0.7;
 // below is wide) is removed by an opening this wide; it rounds the face's convex corners by half
 // of it, 0.3 mm at their tips.
 constexpr double kStubOpeningMm = 1.5;
+// The scale at which the face is first found (the wide opening, the levels); its edge is then
+// taken at the view's own scale within 2 mm of what was found.
+constexpr double kCoarseMmPerPx = 0.5;
 
 cv::Mat disc(double diameter_px) {
   const int d = std::max(3, static_cast<int>(std::lround(diameter_px)) | 1);
@@ -79,10 +82,20 @@ cv::Mat largest_region(const cv::Mat& binary) {
 
 cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   CV_Assert(view_grey.type() == CV_8UC1 && mm_per_px > 0.0);
-  const cv::Mat seen = view_grey > 0;  // pixels whose ray is inside the photo
+  // The face is found on a coarser copy of the view (the opening that removes the mat's marks is
+  // wide and at the view's own scale cost more than the rest of sealpath, 12 MP: 0.2 mm/px); only
+  // the last step, at the face's edge, is at the view's scale.
+  cv::Mat coarse = view_grey;
+  if (2 * mm_per_px <= kCoarseMmPerPx) {  // a finer view than half the coarse scale: worth it
+    const cv::Size size(std::max(1, static_cast<int>(std::lround(view_grey.cols * mm_per_px / kCoarseMmPerPx))),
+                        std::max(1, static_cast<int>(std::lround(view_grey.rows * mm_per_px / kCoarseMmPerPx))));
+    cv::resize(view_grey, coarse, size, 0, 0, cv::INTER_AREA);
+  }
+  const double coarse_mm = mm_per_px * view_grey.cols / coarse.cols;
+  const cv::Mat seen = coarse > 0;  // pixels whose ray is inside the photo
   cv::Mat light;
-  cv::threshold(view_grey, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  cv::morphologyEx(light, light, cv::MORPH_OPEN, disc(kOpeningMm / mm_per_px));
+  cv::threshold(coarse, light, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::morphologyEx(light, light, cv::MORPH_OPEN, disc(kOpeningMm / coarse_mm));
   // The view of a tall part's plane reaches past the mat, onto the table around it (as light as a
   // face, and larger): light that touches the view's edge is left out (a part at the field's edge
   // is refused anyway) if what remains is larger than anything printed on the mat (twice a marker's
@@ -100,21 +113,24 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
     }
   }
   cv::Mat face = largest_region(inside);
-  if (cv::countNonZero(face) * mm_per_px * mm_per_px < 2 * FieldMat::kMarkerMargin * FieldMat::kMarkerMargin) {
+  if (cv::countNonZero(face) * coarse_mm * coarse_mm < 2 * FieldMat::kMarkerMargin * FieldMat::kMarkerMargin) {
     face = largest_region(light);
   }
   if (cv::countNonZero(face) == 0) {
     throw VisionError(VisionErrorKind::kNoPart, "no part found: nothing on the mat is lighter than the mat");
   }
   cv::Mat inner, around;
-  cv::erode(face, inner, disc(3.0 / mm_per_px));
-  cv::dilate(face, around, disc(8.0 / mm_per_px));
-  const double face_level = median_of(view_grey, cv::countNonZero(inner) > 0 ? inner : face);
-  const double mat_level = median_of(view_grey, seen & ~around);
+  cv::erode(face, inner, disc(3.0 / coarse_mm));
+  cv::dilate(face, around, disc(8.0 / coarse_mm));
+  const double face_level = median_of(coarse, cv::countNonZero(inner) > 0 ? inner : face);
+  const double mat_level = median_of(coarse, seen & ~around);
   const double threshold = mat_level + kFaceThresholdFraction * (face_level - mat_level);
   // Only what is as light as the face, near the face found: the walls and the mat's marks drop out.
   cv::Mat as_light = view_grey >= threshold;
-  cv::dilate(face, around, disc(2.0 / mm_per_px));
+  // 2 mm across, and a coarse pixel more on each side when the face was found coarse (its edge is
+  // there only to half a coarse pixel, and the opening rounded its corners).
+  cv::dilate(face, around, disc((2.0 + (coarse_mm > mm_per_px ? 2 * coarse_mm : 0.0)) / coarse_mm));
+  if (around.size() != view_grey.size()) cv::resize(around, around, view_grey.size(), 0, 0, cv::INTER_NEAREST);
   as_light &= around;
   cv::morphologyEx(as_light, as_light, cv::MORPH_OPEN, disc(kStubOpeningMm / mm_per_px));
   const cv::Mat top = largest_region(as_light);
