@@ -16,7 +16,8 @@
 // outline, lattice, codes; no overlay), run alternately, the median of each. Target: b / a <= 1.3.
 //
 // Usage: registration_bench [--accuracy] [--speed] [--no-calibrated] [--only TEXT] [--runs N]
-//        (no part named: both). Exit 1 if a scene fails to run; the bars are printed, not enforced.
+//        (no part named: both). Exit 1 if a scene fails to run, 3 if a scene is over the accuracy bar
+//        (the speed is printed, not enforced: it depends on what else the machine runs).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -287,7 +288,8 @@ Row measure(const SceneCase& c, const scene::CameraScene& s, const CameraModel& 
 }
 
 // Returns false if a scene failed to run.
-bool accuracy(bool with_calibrated, const std::string& only, const fs::path& dir) {
+// 0: every scene ran and is within the bar; 1: a scene failed to run; 3: a scene is over the bar.
+int accuracy(bool with_calibrated, const std::string& only, const fs::path& dir) {
   std::vector<SceneCase> cases;
   for (const SceneCase& c : scene_cases()) {
     if (std::string(c.name).find(only) != std::string::npos) cases.push_back(c);
@@ -338,7 +340,11 @@ bool accuracy(bool with_calibrated, const std::string& only, const fs::path& dir
                 all_ran && worst[k] <= kBarMm ? "yes" : "NO");
   }
   if (with_calibrated) std::printf("calibration RMS: webcam %.3f px, 12 MP %.3f px\n", rms_webcam, rms_12mp);
-  return all_ran;
+  if (!all_ran) return 1;
+  for (int k = 0; k < (with_calibrated ? 2 : 1); ++k) {
+    if (worst[k] > kBarMm) return 3;
+  }
+  return 0;
 }
 
 double median(std::vector<double> v) {
@@ -450,15 +456,15 @@ int main(int argc, char** argv) {
   if (!want_accuracy && !want_speed) want_accuracy = want_speed = true;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each row as it is measured, also into a file
   const fs::path dir = fs::temp_directory_path() / ("registration_bench_" + std::to_string(::getpid()));
-  bool ok = true;
+  int status = 0;
   try {
-    if (want_accuracy) ok = accuracy(with_calibrated, only, dir) && ok;
-    if (want_speed) ok = speed(runs, dir) && ok;
+    if (want_accuracy) status = accuracy(with_calibrated, only, dir);
+    if (want_speed && !speed(runs, dir) && status == 0) status = 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "registration_bench: %s\n", e.what());
-    ok = false;
+    status = 1;
   }
   std::error_code ec;
   fs::remove_all(dir, ec);
-  return ok ? 0 : 1;
+  return status;
 }
