@@ -43,9 +43,11 @@ struct RegisteredResult {
 };
 
 // The view's grey image with everything but the top face set to the mat's dark level: the largest
-// light region that survives an opening wider than the mat's printed lines, then only what is as
-// light as that face (the side walls are darker). Throws VisionError(kNoPart) if nothing light is
-// there.
+// light region that survives an opening wider than the mat's printed marks and does not touch the
+// view's edge (the table beyond the mat, seen in a tall part's plane; unless nothing larger than a
+// printed mark is left), found on a 0.5 mm/px copy of a finer view; then, at the view's own scale,
+// only what is as light as that face near it (the side walls are darker), without the stubs of
+// printed lines touching it. Throws VisionError(kNoPart) if nothing light is there.
 cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px);
 
 // Throws RegistrationError (markers, pose, size, height), VisionError (no part, part touches the
