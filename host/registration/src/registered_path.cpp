@@ -177,6 +177,7 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
     for (const cv::Point2d& p : result.field.outline_mm) result.machine_outline_mm.push_back(placement->to_machine(p));
     result.machine = result.field;
     vision::plan_path(result.machine_outline_mm, options.path, result.view_mm_per_px, result.machine);
+    result.machine.outline_mm = result.machine_outline_mm;  // the whole result in machine mm
     result.start_field_mm = placement->to_field(result.machine.start_mm);
   } else {
     result.start_field_mm = result.field.start_mm;

@@ -33,7 +33,7 @@ struct RegisteredResult {
   // without a placement its lattice and codes are the path, anchored at the field's origin.
   vision::SealpathResult field;
   // With a placement: the outline in machine mm and the path on the machine's lattice (anchored at
-  // machine zero); `path.start_mm` is then in machine mm.
+  // machine zero); `machine`'s outline_mm, lattice and start_mm are all in machine mm.
   std::optional<MachinePlacement> placement;
   std::vector<cv::Point2d> machine_outline_mm;
   vision::SealpathResult machine;
