@@ -55,7 +55,7 @@ autoseal_warnings(camera_calibration_tests)
 gtest_discover_tests(camera_calibration_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(sealcal_camera_cli_tests sealcal_camera_cli_test.cpp)
-target_link_libraries(sealcal_camera_cli_tests PRIVATE autoseal_registration GTest::gtest_main)
+target_link_libraries(sealcal_camera_cli_tests PRIVATE autoseal_registration autoseal_test_fixtures GTest::gtest_main)
 target_compile_definitions(sealcal_camera_cli_tests PRIVATE SEALCAL_EXE="$<TARGET_FILE:sealcal>"
   OPENCV_SAMPLE_DATA="/usr/share/doc/opencv-doc/examples/data")
 add_dependencies(sealcal_camera_cli_tests sealcal)
@@ -69,7 +69,7 @@ autoseal_warnings(make_calibration_figure)
 
 # sealcal check and sealpath --camera as programs, on renders.
 add_executable(registered_cli_tests registered_cli_test.cpp)
-target_link_libraries(registered_cli_tests PRIVATE autoseal_registration autoseal_test_scene GTest::gtest_main)
+target_link_libraries(registered_cli_tests PRIVATE autoseal_registration autoseal_test_scene autoseal_test_fixtures GTest::gtest_main)
 target_compile_definitions(registered_cli_tests PRIVATE SEALCAL_EXE="$<TARGET_FILE:sealcal>" SEALPATH_EXE="$<TARGET_FILE:sealpath>")
 add_dependencies(registered_cli_tests sealcal sealpath)
 autoseal_warnings(registered_cli_tests)

@@ -3,6 +3,8 @@
 // refusal with its exit code and nothing left behind.
 #include <gtest/gtest.h>
 
+#include "autoseal/testing/program_dir.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -29,26 +31,9 @@ namespace fs = std::filesystem;
 
 class RegisteredCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("registered_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int run(const std::string& program, const std::string& args) {
-    const std::string command = program + " " + args + " >" + file("stdout") + " 2>" + file("stderr");
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string read(const std::string& name) {
-    std::ifstream in(dir_ / name);
-    std::string text;
-    for (std::string line; std::getline(in, line);) text += line + "\n";
-    return text;
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  int run(const std::string& program, const std::string& args) { return folder_.run(program, args); }
+  std::string read(const std::string& name) { return folder_.read(name); }
+  std::string file(const std::string& name) const { return folder_.file(name); }
 
   // A 150 mm part on the mat under the webcam, off to the field's side and tilted; the photo and
   // the true camera as camera.yml (what a good calibration gives).
@@ -70,7 +55,7 @@ class RegisteredCli : public ::testing::Test {
     return s;
   }
 
-  fs::path dir_;
+  autoseal::testing::ProgramDir folder_{"registered_cli"};
 };
 
 TEST_F(RegisteredCli, TheMatAsSealcalPrintsItIsFoundBySealcalCheck) {

@@ -1,6 +1,8 @@
 // `sealcal camera` as a program: what it prints, its exit codes, and that a refusal writes nothing.
 #include <gtest/gtest.h>
 
+#include "autoseal/testing/program_dir.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,29 +22,14 @@ namespace fs = std::filesystem;
 class SealcalCamera : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sealcal_camera_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     for (int i = 1; i <= 14; ++i) {
       const fs::path p = fs::path(OPENCV_SAMPLE_DATA) / ((i < 10 ? "left0" : "left") + std::to_string(i) + ".jpg");
       if (fs::exists(p)) photos_.push_back(p.string());
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
-  int run(const std::string& args) {
-    const std::string command = std::string(SEALCAL_EXE) + " camera " + args + " >" + (dir_ / "stdout").string() +
-                                " 2>" + (dir_ / "stderr").string();
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string read(const std::string& name) {
-    std::ifstream in(dir_ / name);
-    std::string text;
-    for (std::string line; std::getline(in, line);) text += line + "\n";
-    return text;
-  }
+  int run(const std::string& args) { return folder_.run(SEALCAL_EXE, "camera " + args); }
+  std::string read(const std::string& name) { return folder_.read(name); }
   std::string photos(size_t count) {
     std::string list;
     for (size_t i = 0; i < count && i < photos_.size(); ++i) list += photos_[i] + " ";
@@ -57,7 +44,8 @@ class SealcalCamera : public ::testing::Test {
     return true;
   }
 
-  fs::path dir_;
+  autoseal::testing::ProgramDir folder_{"sealcal_camera"};
+  fs::path dir_ = folder_.path();
   std::vector<std::string> photos_;
 };
 

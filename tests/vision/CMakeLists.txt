@@ -39,7 +39,7 @@ autoseal_warnings(vision_stage_tests)
 gtest_discover_tests(vision_stage_tests)
 
 add_executable(sealpath_cli_tests sealpath_cli_test.cpp)
-target_link_libraries(sealpath_cli_tests PRIVATE autoseal_codes_file autoseal_test_scene GTest::gtest_main)
+target_link_libraries(sealpath_cli_tests PRIVATE autoseal_codes_file autoseal_test_scene autoseal_test_fixtures GTest::gtest_main)
 target_compile_definitions(sealpath_cli_tests PRIVATE SEALPATH_EXE="$<TARGET_FILE:sealpath>")
 add_dependencies(sealpath_cli_tests sealpath)
 autoseal_warnings(sealpath_cli_tests)

@@ -1,6 +1,8 @@
 // The sealpath program: outputs, distinct exit codes for each kind of bad input, no partial output.
 #include <gtest/gtest.h>
 
+#include "autoseal/testing/program_dir.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -21,28 +23,13 @@ namespace fs = std::filesystem;
 class SealpathCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sealpath_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
     autoseal::scene::SceneOptions o;
     o.part = autoseal::scene::PartKind::kEngineBlock;
     cv::imwrite((dir_ / "part.png").string(), autoseal::scene::render_scene(o).image);
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
-  int run(const std::string& args) {
-    const std::string command = std::string(SEALPATH_EXE) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
-                                (dir_ / "stderr").string();
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string read(const std::string& name) {
-    std::ifstream in(dir_ / name);
-    std::string text;
-    for (std::string line; std::getline(in, line);) text += line + "\n";
-    return text;
-  }
+  int run(const std::string& args) { return folder_.run(SEALPATH_EXE, args); }
+  std::string read(const std::string& name) { return folder_.read(name); }
   std::string p(const std::string& name) { return (dir_ / name).string(); }
   bool no_outputs() { return !fs::exists(dir_ / "codes.txt") && !fs::exists(dir_ / "o.png") && !fs::exists(dir_ / "p.json"); }
   void expect_one_line_error(const std::string& fragment) {
@@ -51,7 +38,8 @@ class SealpathCli : public ::testing::Test {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   }
 
-  fs::path dir_;
+  autoseal::testing::ProgramDir folder_{"sealpath_cli"};
+  fs::path dir_ = folder_.path();
 };
 
 TEST_F(SealpathCli, WritesCodesOverlayAndJsonAndSaysWhere) {
