@@ -4,6 +4,8 @@
 // put together are the mat), and bad input exits 2 (a failed write 7), leaving nothing.
 #include <gtest/gtest.h>
 
+#include "autoseal/testing/program_dir.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -35,28 +37,8 @@ namespace reg = autoseal::registration;
 
 class SealcalPrint : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sealcal_print_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int run(const std::string& args) {
-    const std::string command = std::string(SEALCAL_EXE) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
-                                (dir_ / "stderr").string();
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string read(const std::string& name) {
-    std::ifstream in(dir_ / name, std::ios::binary | std::ios::ate);
-    if (!in) return {};
-    std::string bytes(static_cast<size_t>(in.tellg()), '\0');
-    in.seekg(0);
-    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    return bytes;
-  }
+  int run(const std::string& args) { return folder_.run(SEALCAL_EXE, args); }
+  std::string read(const std::string& name) { return folder_.read(name); }
   std::string p(const std::string& name) { return (dir_ / name).string(); }
   // Nothing but the captured stdout/stderr in the directory: no output, no temporary file.
   bool only_logs() {
@@ -67,7 +49,8 @@ class SealcalPrint : public ::testing::Test {
     return true;
   }
 
-  fs::path dir_;
+  autoseal::testing::ProgramDir folder_{"sealcal_print"};
+  fs::path dir_ = folder_.path();
 };
 
 uint32_t be32(const std::string& s, size_t at) {

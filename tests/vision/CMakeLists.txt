@@ -57,7 +57,7 @@ gtest_discover_tests(gcode_tests)
 
 # sealpath --gcode on the bundled sample, the G-code parsed back into the codes file's points.
 add_executable(sealpath_gcode_tests sealpath_gcode_test.cpp)
-target_link_libraries(sealpath_gcode_tests PRIVATE autoseal_codes_file GTest::gtest_main)
+target_link_libraries(sealpath_gcode_tests PRIVATE autoseal_codes_file autoseal_test_fixtures GTest::gtest_main)
 target_compile_definitions(sealpath_gcode_tests PRIVATE SEALPATH_EXE="$<TARGET_FILE:sealpath>"
                            SAMPLE_PHOTO="${CMAKE_SOURCE_DIR}/samples/engine_block.jpg"
                            DOCS_VISION_MD="${CMAKE_SOURCE_DIR}/docs/vision.md")

@@ -2,6 +2,8 @@
 // goes through exactly the codes file's points with the valve on only while it moves along the path.
 #include <gtest/gtest.h>
 
+#include "autoseal/testing/program_dir.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -44,26 +46,8 @@ double to_thousandths(double mm) { return std::round(mm * 1000.0) / 1000.0; }
 
 class SealpathGcode : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sealpath_gcode_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int run(const std::string& args) {
-    const std::string command = std::string(SEALPATH_EXE) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
-                                (dir_ / "stderr").string();
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string read(const std::string& name) {
-    std::ifstream in(dir_ / name, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
+  int run(const std::string& args) { return folder_.run(SEALPATH_EXE, args); }
+  std::string read(const std::string& name) { return folder_.read(name); }
   std::string p(const std::string& name) { return (dir_ / name).string(); }
   static std::string sample() { return SAMPLE_PHOTO; }
   void expect_one_line_error(const std::string& fragment) {
@@ -72,7 +56,8 @@ class SealpathGcode : public ::testing::Test {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   }
 
-  fs::path dir_;
+  autoseal::testing::ProgramDir folder_{"sealpath_gcode"};
+  fs::path dir_ = folder_.path();
 };
 
 TEST_F(SealpathGcode, ParsedBackItIsTheCodesFilesPathWithTheValveOnlyOnAlongIt) {

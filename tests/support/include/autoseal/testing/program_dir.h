@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace autoseal::testing {
@@ -40,12 +41,12 @@ class ProgramDir {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 
-  // A file of the folder as text, each line ending in '\n' ("" if it is not there).
+  // A file of the folder, byte for byte ("" if it is not there).
   std::string read(const std::string& name) const {
-    std::ifstream in(dir_ / name);
-    std::string text;
-    for (std::string line; std::getline(in, line);) text += line + "\n";
-    return text;
+    std::ifstream in(dir_ / name, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return bytes.str();
   }
 
  private:
