@@ -10,6 +10,7 @@
 
 #include "autoseal/registration/field_mat.h"
 #include "autoseal/registration/field_mat_drawing.h"
+#include "mat_markers_check.h"
 
 namespace reg = autoseal::registration;
 
@@ -24,29 +25,7 @@ TEST_P(FieldMatDrawingTest, ArucoFindsIdsZeroToThreeAtMarkerCorners) {
   EXPECT_EQ(mat.cols, static_cast<int>(std::lround(500 * s)));
   EXPECT_EQ(mat.rows, static_cast<int>(std::lround(400 * s)));
 
-  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
-  auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  // The white square's edge is 5 mm (0.035 of the marker's perimeter) from the marker's: with OpenCV
-  // 4.6's default minMarkerDistanceRate (0.05) the two squares are one group of candidates, the
-  // bigger (white) one is kept and the marker lost (ids 0 and 3 at 150 DPI). Below 0.035 they are
-  // told apart; at 0.02 the same marker found at two thresholds is not merged (each id twice).
-  params->minMarkerDistanceRate = 0.025;
-  std::vector<std::vector<cv::Point2f>> corners, rejected;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(mat, dictionary, corners, ids, params, rejected);
-
-  std::vector<int> sorted = ids;
-  std::sort(sorted.begin(), sorted.end());
-  ASSERT_EQ(sorted, (std::vector<int>{0, 1, 2, 3}));
-  for (size_t k = 0; k < ids.size(); ++k) {
-    const auto expected = reg::marker_corners(ids[k]);
-    for (size_t c = 0; c < 4; ++c) {
-      const cv::Point2d want = reg::field_to_mat_pixel({expected[c].x, expected[c].y}, s);
-      EXPECT_NEAR(corners[k][c].x, want.x, 0.5) << "id " << ids[k] << " corner " << c << " at " << s << " px/mm";
-      EXPECT_NEAR(corners[k][c].y, want.y, 0.5) << "id " << ids[k] << " corner " << c << " at " << s << " px/mm";
-    }
-  }
+  reg::testing::expect_mat_markers_where_drawn(mat, s, "the drawing at " + std::to_string(s) + " px/mm");
 }
 
 // 150 DPI (a fraction of a pixel per cell edge) and 2.5 px/mm (cells of 15 px, photo-like).

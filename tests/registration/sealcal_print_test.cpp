@@ -29,6 +29,7 @@
 
 #include "autoseal/registration/field_mat.h"
 #include "autoseal/registration/field_mat_drawing.h"
+#include "mat_markers_check.h"
 
 namespace {
 
@@ -134,23 +135,7 @@ TEST_F(SealcalPrint, MatPngAt150DpiHasTheMarkersWhereFieldMatPutsThem) {
   EXPECT_NEAR(image.cols, 500 * px_per_mm, 1.0);
   EXPECT_NEAR(image.rows, 400 * px_per_mm, 1.0);
 
-  auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  params->minMarkerDistanceRate = 0.025;  // see field_mat_drawing_test: the white square is 5 mm off
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(image, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), corners, ids, params);
-  std::vector<int> sorted = ids;
-  std::sort(sorted.begin(), sorted.end());
-  ASSERT_EQ(sorted, (std::vector<int>{0, 1, 2, 3}));
-  for (size_t k = 0; k < ids.size(); ++k) {
-    const auto expected = reg::marker_corners(ids[k]);
-    for (size_t c = 0; c < 4; ++c) {
-      const cv::Point2d want = reg::field_to_mat_pixel({expected[c].x, expected[c].y}, px_per_mm);
-      EXPECT_NEAR(corners[k][c].x, want.x, 0.5) << "id " << ids[k] << " corner " << c;
-      EXPECT_NEAR(corners[k][c].y, want.y, 0.5) << "id " << ids[k] << " corner " << c;
-    }
-  }
+  reg::testing::expect_mat_markers_where_drawn(image, px_per_mm, "mat.png");
   // The field's border, 400 mm long: its light line crosses the middle row at x = 0 and x = 400 mm.
   const int row = static_cast<int>(std::lround(reg::field_to_mat_pixel({200, -150}, px_per_mm).y));
   std::vector<int> light;
@@ -344,23 +329,7 @@ TEST_F(SealcalPrint, MatPdfRenderedBackIsTheMatWithItsMarkers) {
   const cv::Mat printed = pages[0].image(cv::Rect(0, 0, drawn.cols, drawn.rows));
   expect_same_picture(printed, drawn, "mat.pdf");
 
-  auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  params->minMarkerDistanceRate = 0.025;
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(printed, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), corners, ids, params);
-  std::vector<int> sorted = ids;
-  std::sort(sorted.begin(), sorted.end());
-  ASSERT_EQ(sorted, (std::vector<int>{0, 1, 2, 3}));
-  for (size_t k = 0; k < ids.size(); ++k) {
-    const auto expected = reg::marker_corners(ids[k]);
-    for (size_t c = 0; c < 4; ++c) {
-      const cv::Point2d want = reg::field_to_mat_pixel({expected[c].x, expected[c].y}, kRenderPxPerMm);
-      EXPECT_NEAR(corners[k][c].x, want.x, 0.5) << "id " << ids[k] << " corner " << c;
-      EXPECT_NEAR(corners[k][c].y, want.y, 0.5) << "id " << ids[k] << " corner " << c;
-    }
-  }
+  reg::testing::expect_mat_markers_where_drawn(printed, kRenderPxPerMm, "mat.pdf");
 }
 
 // Each page prints the mat's region [x, x + w] x [y, y + h] (mat mm from its top-left corner) in its
