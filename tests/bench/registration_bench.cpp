@@ -196,32 +196,35 @@ cv::Mat top_face_view(const cv::Mat& photo, const CameraModel& camera, const reg
   return grey;
 }
 
-// A crop of the top-face view (left) and of it isolated (right) around `at` (field mm), 8 times enlarged, the true outline in
-// green and the found one in red, to see where a scene's error is.
+// A crop of the top-face view (left), of the face alone (middle) and of the view the edge was
+// measured in (right) around `at` (field mm), 8 times enlarged, the true outline in green and the
+// found one in red, to see where a scene's error is.
 void save_crop(const std::string& file, const cv::Mat& photo, const CameraModel& camera, const reg::RegisteredResult& r,
                double h, const std::vector<cv::Point2d>& truth, cv::Point2d at) {
   double mm_per_px = 0;
   const cv::Mat view = top_face_view(photo, camera, r.fit, h, &mm_per_px);
-  const cv::Mat isolated = reg::isolate_top_face(view, mm_per_px);
+  const reg::TopFace top = reg::isolate_top_face(view, mm_per_px);
   const int half = static_cast<int>(8.0 / mm_per_px), zoom = 8;
   const cv::Point centre(static_cast<int>(at.x / mm_per_px), static_cast<int>(-at.y / mm_per_px));
-  const cv::Rect box = cv::Rect(centre.x - half, centre.y - half, 2 * half, 2 * half) & cv::Rect(0, 0, isolated.cols, isolated.rows);
+  const cv::Rect box = cv::Rect(centre.x - half, centre.y - half, 2 * half, 2 * half) & cv::Rect(0, 0, view.cols, view.rows);
+  std::vector<cv::Mat> panels;
+  for (const cv::Mat& image : {view, top.face, top.edges}) {
+    cv::Mat panel;
+    cv::resize(image(box), panel, {}, zoom, zoom, cv::INTER_NEAREST);
+    cv::cvtColor(panel, panel, cv::COLOR_GRAY2BGR);
+    const auto draw = [&](const std::vector<cv::Point2d>& line, cv::Scalar colour) {
+      std::vector<cv::Point> px;
+      for (const cv::Point2d& p : line) {
+        px.emplace_back(static_cast<int>((p.x / mm_per_px - box.x) * zoom), static_cast<int>((-p.y / mm_per_px - box.y) * zoom));
+      }
+      cv::polylines(panel, px, true, colour, 1, cv::LINE_AA);
+    };
+    draw(truth, {0, 200, 0});
+    draw(r.field.outline_mm, {0, 0, 255});
+    panels.push_back(panel);
+  }
   cv::Mat crop;
-  cv::hconcat(view(box), isolated(box), crop);
-  cv::resize(crop, crop, {}, zoom, zoom, cv::INTER_NEAREST);
-  cv::cvtColor(crop, crop, cv::COLOR_GRAY2BGR);
-  const auto draw = [&](const std::vector<cv::Point2d>& line, cv::Scalar colour) {
-    std::vector<cv::Point> px;
-    for (const cv::Point2d& p : line) {
-      px.emplace_back(static_cast<int>(((p.x / mm_per_px - 0.5 + 0.5) - box.x) * zoom),
-                      static_cast<int>(((-p.y / mm_per_px - 0.5 + 0.5) - box.y) * zoom));
-    }
-    cv::polylines(crop, px, true, colour, 1, cv::LINE_AA);
-    for (cv::Point& q : px) q.x += box.width * zoom;
-    cv::polylines(crop, px, true, colour, 1, cv::LINE_AA);
-  };
-  draw(truth, {0, 200, 0});
-  draw(r.field.outline_mm, {0, 0, 255});
+  cv::hconcat(panels, crop);
   cv::imwrite(file, crop);
   // And the photo there.
   const cv::Point2d px = reg::project_to_photo(camera, r.fit.pose, cv::Point3d(at.x, at.y, h));
@@ -256,15 +259,18 @@ Row measure(const SceneCase& c, const scene::CameraScene& s, const CameraModel& 
     for (const cv::Point2d& p : s.top_outline_mm) truth_machine.push_back(placement.to_machine(p));
     row.machine_mm = scene::hausdorff_mm(path_mm(r.machine), truth_machine);
     row.ran = true;
-    if (std::max(row.field_mm, row.machine_mm) > kBarMm) {
+    // Where the outline is farthest from the truth: printed for a scene over the bar, drawn for
+    // every scene when pictures are asked for.
+    const char* pictures = std::getenv("AUTOSEAL_BENCH_IMAGES");
+    if (std::max({row.field_mm, row.machine_mm, row.outline_mm}) > kBarMm || pictures) {
       const auto out = farthest(r.field.outline_mm, s.top_outline_mm);
       const auto in = farthest(s.top_outline_mm, r.field.outline_mm);
       char text[200];
       std::snprintf(text, sizeof text,
                     "outline %.2f mm off the truth at field (%.1f, %.1f); the truth %.2f mm from the outline at (%.1f, %.1f)",
                     out.second, out.first.x, out.first.y, in.second, in.first.x, in.first.y);
-      row.where = text;
-      if (const char* dir = std::getenv("AUTOSEAL_BENCH_IMAGES")) {
+      if (std::max({row.field_mm, row.machine_mm, row.outline_mm}) > kBarMm) row.where = text;
+      if (const char* dir = pictures) {
         std::string name = c.name;
         std::replace(name.begin(), name.end(), ' ', '_');
         std::replace(name.begin(), name.end(), ',', '_');
@@ -407,7 +413,7 @@ bool speed(int runs, const fs::path& dir) {
     const cv::Mat grey = top_face_view(photo, camera, fit, c.height_mm, &mm_per_px);
     t_view.push_back(ms(t0));
     t0 = clock::now();
-    const cv::Mat isolated = reg::isolate_top_face(grey, mm_per_px);
+    const cv::Mat isolated = reg::isolate_top_face(grey, mm_per_px).face;
     t_isolate.push_back(ms(t0));
     t0 = clock::now();
     autoseal::vision::SealpathOptions field_options;

@@ -30,6 +30,13 @@ constexpr double kFaceThresholdFraction = 0.7;
 // below is wide) is removed by an opening this wide; it rounds the face's convex corners by half
 // of it, 0.3 mm at their tips.
 constexpr double kStubOpeningMm = 1.5;
+// A light region off the top face that reaches farther than this from it is a printed mark, not a
+// bit of the face that the opening took off (the face's corners lose 0.3 mm).
+constexpr double kEdgeBandMm = 1.5;
+// A printed line (1 mm wide, blurred) fits inside a disc this wide; the top face does not. It is
+// a line where it stands out of what the disc leaves by this fraction of the face's contrast.
+constexpr double kPrintedLineMm = 4.0;
+constexpr double kPrintedLineContrast = 0.15;
 // The scale at which the face is first found (the wide opening, the levels); its edge is then
 // taken at the view's own scale within 2 mm of what was found.
 constexpr double kCoarseMmPerPx = 0.5;
@@ -78,9 +85,32 @@ cv::Mat largest_region(const cv::Mat& binary) {
   return region;
 }
 
+// The pixels of `mask`'s 8-connected pieces that reach outside `band`, and a pixel around them
+// (their blurred rims).
+cv::Mat reaching_past(const cv::Mat& mask, const cv::Mat& band) {
+  cv::Mat labels;
+  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<char> reaches(static_cast<size_t>(count), 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uint8_t* b = band.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (l[x] > 0 && !b[x]) reaches[static_cast<size_t>(l[x])] = 1;
+    }
+  }
+  cv::Mat out(mask.size(), CV_8UC1);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uint8_t* o = out.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) o[x] = reaches[static_cast<size_t>(l[x])] ? 255 : 0;
+  }
+  cv::dilate(out, out, cv::Mat());
+  return out;
+}
+
 }  // namespace
 
-cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
+TopFace isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   CV_Assert(view_grey.type() == CV_8UC1 && mm_per_px > 0.0);
   // The face is found on a coarser copy of the view (the opening that removes the mat's marks is
   // wide and at the view's own scale cost more than the rest of sealpath, 12 MP: 0.2 mm/px); only
@@ -126,17 +156,40 @@ cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   const double mat_level = median_of(coarse, seen & ~around);
   const double threshold = mat_level + kFaceThresholdFraction * (face_level - mat_level);
   // Only what is as light as the face, near the face found: the walls and the mat's marks drop out.
-  cv::Mat as_light = view_grey >= threshold;
+  const cv::Mat light_in_view = view_grey >= threshold;
+  cv::Mat as_light = light_in_view.clone();
   // 2 mm across, and a coarse pixel more on each side when the face was found coarse (its edge is
   // there only to half a coarse pixel, and the opening rounded its corners).
   cv::dilate(face, around, disc((2.0 + (coarse_mm > mm_per_px ? 2 * coarse_mm : 0.0)) / coarse_mm));
   if (around.size() != view_grey.size()) cv::resize(around, around, view_grey.size(), 0, 0, cv::INTER_NEAREST);
   as_light &= around;
-  cv::morphologyEx(as_light, as_light, cv::MORPH_OPEN, disc(kStubOpeningMm / mm_per_px));
-  const cv::Mat top = largest_region(as_light);
-  cv::Mat out(view_grey.size(), CV_8UC1, cv::Scalar(static_cast<int>(std::lround(mat_level))));
-  view_grey.copyTo(out, top);
-  return out;
+  cv::Mat opened;
+  cv::morphologyEx(as_light, opened, cv::MORPH_OPEN, disc(kStubOpeningMm / mm_per_px));
+  TopFace result;
+  const cv::Mat top = largest_region(opened);
+  result.face = cv::Mat(view_grey.size(), CV_8UC1, cv::Scalar(static_cast<int>(std::lround(mat_level))));
+  view_grey.copyTo(result.face, top);
+  // The face's edge as the view shows it: the threshold sits inside the edge's midway level, and the
+  // face cut out there has its outline moved inward by half the blur (0.3 mm with the webcam). Off
+  // the face, near it, what is a printed mark goes: what is as light as the face (a marker's white
+  // square, a line) takes the mat's level, a dimmer line the level beside it (a grey opening); a
+  // mark is what reaches farther than kEdgeBandMm from the face, unlike what the openings take off
+  // the face's corners, which stays.
+  cv::Mat band;
+  cv::dilate(top, band, disc(2.0 * kEdgeBandMm / mm_per_px + 1.0));
+  const cv::Rect near = cv::boundingRect(band);
+  result.edges = view_grey.clone();
+  if (near.empty()) return result;
+  cv::Mat edges = result.edges(near);  // a window onto result.edges
+  const cv::Mat off_face = ~top(near);
+  edges.setTo(cv::Scalar(static_cast<int>(std::lround(mat_level))),
+              reaching_past(light_in_view(near) & off_face, band(near)) & off_face);
+  cv::Mat background;
+  const int side = std::max(3, static_cast<int>(std::lround(kPrintedLineMm / mm_per_px)) | 1);
+  cv::morphologyEx(edges, background, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {side, side}));
+  const cv::Mat line = (edges - background) > kPrintedLineContrast * (face_level - mat_level);
+  background.copyTo(edges, reaching_past(line & off_face, band(near)) & off_face);
+  return result;
 }
 
 RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel& camera,
@@ -169,8 +222,8 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
   if (grey.channels() != 1) cv::cvtColor(view.image, grey, grey.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   vision::SealpathOptions field_options = options.path;
   field_options.field = {field_w, result.view_mm_per_px * grey.rows};
-  const cv::Mat isolated = isolate_top_face(grey, result.view_mm_per_px);
-  result.field = vision::run_sealpath(isolated, field_options);
+  const TopFace top = isolate_top_face(grey, result.view_mm_per_px);
+  result.field = vision::run_sealpath(top.face, field_options, top.edges);
   // The view is square-on at z = H: its field mode's mm are the field frame's.
   if (placement) {
     result.placement = placement;

@@ -265,12 +265,8 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
   std::vector<cv::Point> local(n);
   for (size_t i = 0; i < n; ++i) local[i] = contour[i] - box.tl();
   cv::Mat band_mask = cv::Mat::zeros(box.size(), CV_8UC1);
-  cv::Mat level(box.size(), CV_32F, cv::Scalar(0));
   for (size_t i = 0; i < n; ++i) {
-    const cv::Point a = local[i];
-    const cv::Point b = local[(i + 1) % n];
-    cv::line(level, a, b, cv::Scalar(mids[i]), 2 * band_working + 1, cv::LINE_8);
-    cv::line(band_mask, a, b, cv::Scalar(1), 2 * band_working + 1, cv::LINE_8);
+    cv::line(band_mask, local[i], local[(i + 1) % n], cv::Scalar(1), 2 * band_working + 1, cv::LINE_8);
   }
   const cv::Rect full_box(box.x * scale, box.y * scale, box.width * scale, box.height * scale);
   const cv::Mat roi = grey(full_box);
@@ -307,7 +303,17 @@ std::vector<cv::Point2d> refine_outline(const cv::Mat& grey, const std::vector<c
                                 inner_sum / static_cast<double>(inner_count) >= outer_sum / static_cast<double>(outer_count)
                             ? 1.0
                             : -1.0;
-  // ... and inside the band a pixel is part when it is beyond its local midway level.
+  // ... and inside the band a pixel is part when it is beyond the strictest of the midway levels of
+  // the outline points near it: where the background changes along the edge (the mat, then a lit
+  // side wall beside a part's top face), a point's level must not make the lighter background part.
+  cv::Mat level(box.size(), CV_32F, cv::Scalar(bright > 0 ? 0.0 : 255.0));
+  for (size_t i = 0; i < n; ++i) cv::line(level, local[i], local[(i + 1) % n], cv::Scalar(mids[i]), 1, cv::LINE_8);
+  const cv::Mat near = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * band_working + 1, 2 * band_working + 1));
+  if (bright > 0) {
+    cv::dilate(level, level, near);
+  } else {
+    cv::erode(level, level, near);
+  }
   for (int v = 0; v < box.height; ++v) {
     const uchar* in_band = band_mask.ptr<uchar>(v);
     const float* mid_row = level.ptr<float>(v);

@@ -29,8 +29,8 @@ int working_scale_for(double mm_per_px, const SealpathOptions& options) {
   return std::max(1, static_cast<int>(std::floor(target_mm_per_px / mm_per_px + 1e-9)));
 }
 
-void detect_with_contours(const cv::Mat& grey, const SealpathOptions& options, const FieldFrame& frame,
-                          SealpathResult& result) {
+void detect_with_contours(const cv::Mat& grey, const cv::Mat& edge_grey, const SealpathOptions& options,
+                          const FieldFrame& frame, SealpathResult& result) {
   const int scale = working_scale_for(frame.mm_per_px, options);
   // Crop to a multiple of the scale so working pixel u covers full pixels [u s, u s + s) exactly.
   const cv::Mat full = grey(cv::Rect(0, 0, grey.cols / scale * scale, grey.rows / scale * scale));
@@ -60,13 +60,14 @@ void detect_with_contours(const cv::Mat& grey, const SealpathOptions& options, c
             << " mm (too dim, glare on the edge, or the part blends into the background?)";
     throw VisionError(VisionErrorKind::kNoPart, message.str());
   }
-  result.outline_px = refine_outline(full, part.contour, scale);
+  const cv::Mat edges_full = edge_grey.empty() ? full : edge_grey(cv::Rect(0, 0, full.cols, full.rows));
+  result.outline_px = refine_outline(edges_full, part.contour, scale);
   // Which turns are blurred sharp corners (restored) and which are the part's own rounds (kept)? The
   // outline passes a sharp corner by about 1.1 px at a focused lens's blur (the synthetic photos'
   // edges measure sigma 0.77-0.90 px here), more in a blurrier photo, and at least 1.1 target working
   // px (0.69 mm at the default step) where the pixels are finer than that: a round whose cut is
   // smaller (a radius under ~1.7 mm, ~3 mm at 320x240) cannot be told from a sharp corner.
-  const double blur = edge_blur_px(full, result.outline_px);
+  const double blur = edge_blur_px(edges_full, result.outline_px);
   const double target_mm = std::min(options.step_mm / 2.0, options.field.width_mm / 640.0);
   const double limit_px = 1.1 * std::max({1.0, blur / kFocusedBlurPx, static_cast<double>(scale), target_mm / frame.mm_per_px});
   restore_corners(result.outline_px, scale, limit_px / scale);
@@ -113,8 +114,10 @@ void validate_options(const SealpathOptions& options) {
   }
 }
 
-SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options) {
+SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options, const cv::Mat& edge_grey) {
   CV_Assert(grey.type() == CV_8UC1);
+  CV_Assert(edge_grey.empty() || (edge_grey.type() == CV_8UC1 && edge_grey.size() == grey.size() &&
+                                  options.method == Method::kContour));
   validate_options(options);
   const FieldFrame frame = field_frame_for(grey.size(), options.field);
   if (options.field.width_mm / options.step_mm > 20000.0) {
@@ -131,7 +134,7 @@ SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options)
   if (options.method == Method::kPaper) {
     detect_with_paper_method(grey, options, result);
   } else {
-    detect_with_contours(grey, options, frame, result);
+    detect_with_contours(grey, edge_grey, options, frame, result);
   }
   result.outline_mm.reserve(result.outline_px.size());
   for (const cv::Point2d& p : result.outline_px) {

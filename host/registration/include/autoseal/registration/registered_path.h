@@ -42,13 +42,18 @@ struct RegisteredResult {
   cv::Point2d start_photo_px;
 };
 
-// The view's grey image with everything but the top face set to the mat's dark level: the largest
-// light region that survives an opening wider than the mat's printed marks and does not touch the
-// view's edge (the table beyond the mat, seen in a tall part's plane; unless nothing larger than a
-// printed mark is left), found on a 0.5 mm/px copy of a finer view; then, at the view's own scale,
-// only what is as light as that face near it (the side walls are darker), without the stubs of
-// printed lines touching it. Throws VisionError(kNoPart) if nothing light is there.
-cv::Mat isolate_top_face(const cv::Mat& view_grey, double mm_per_px);
+// The top face in the view of the plane z = H: the largest light region that survives an opening
+// wider than the mat's printed marks and does not touch the view's edge (the table beyond the mat,
+// seen in a tall part's plane; unless nothing larger than a printed mark is left), found on a
+// 0.5 mm/px copy of a finer view; then, at the view's own scale, only what is as light as that face
+// near it (the side walls are darker), without the stubs of printed lines touching it.
+struct TopFace {
+  cv::Mat face;   // the view with everything but the top face at the mat's dark level: where the part is found
+  cv::Mat edges;  // the view with the mat's light marks off the face at that level: where its edge is measured
+};
+
+// Throws VisionError(kNoPart) if nothing light is there.
+TopFace isolate_top_face(const cv::Mat& view_grey, double mm_per_px);
 
 // Throws RegistrationError (markers, pose, size, height), VisionError (no part, part touches the
 // field's edge, ambiguous, bad option).

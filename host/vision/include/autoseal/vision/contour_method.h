@@ -42,7 +42,9 @@ PartOutline choose_part(const cv::Mat& closed_edges, const PartRules& rules = {}
 // within +/- search_working_px, the strongest grey-level step of the part's polarity is found on the
 // unsmoothed photo, and the local part and background levels are read (medians) on either side of it.
 // The outline is the iso-contour of the midway level: in a band around the coarse contour a pixel is
-// part when it is beyond its local midway level, the outer boundary of that binary image is traced
+// part when it is beyond its local midway level (the strictest of those of the contour points within
+// the band's half-width, so that a background getting lighter along the edge is never part), the
+// outer boundary of that binary image is traced
 // (findContours) and each boundary pixel is moved to the linear-interpolated level crossing towards its
 // outside 4-neighbours. A mid-level iso-contour of an area-sampled edge is unbiased on straight edges
 // and arcs and is not shifted by lighting gradients or dim light; only sharp corners are cut, by about

@@ -54,8 +54,10 @@ struct SealpathResult {
 void validate_options(const SealpathOptions& options);
 
 // Runs every stage on a CV_8UC1 photo. Throws VisionError (kBadOption, kNoPart, kPartTouchesEdge,
-// kAmbiguousParts).
-SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options);
+// kAmbiguousParts). With `edge_grey` (the contour method only; same size and type), the part is
+// found in `grey` and its outline refined, and its blur measured, in `edge_grey`: a picture of the
+// part alone to find it in, and the same scene with the part's edge as the camera saw it.
+SealpathResult run_sealpath(const cv::Mat& grey, const SealpathOptions& options, const cv::Mat& edge_grey = cv::Mat());
 
 // The stages after the outline, on an outline in mm of the frame the lattice is anchored in (the
 // field's in field mode, the machine's with registration and --machine): the inset (flattened to
