@@ -157,12 +157,11 @@ TopFace isolate_top_face(const cv::Mat& view_grey, double mm_per_px) {
   const double threshold = mat_level + kFaceThresholdFraction * (face_level - mat_level);
   // Only what is as light as the face, near the face found: the walls and the mat's marks drop out.
   const cv::Mat light_in_view = view_grey >= threshold;
-  cv::Mat as_light = light_in_view.clone();
   // 2 mm across, and a coarse pixel more on each side when the face was found coarse (its edge is
   // there only to half a coarse pixel, and the opening rounded its corners).
   cv::dilate(face, around, disc((2.0 + (coarse_mm > mm_per_px ? 2 * coarse_mm : 0.0)) / coarse_mm));
   if (around.size() != view_grey.size()) cv::resize(around, around, view_grey.size(), 0, 0, cv::INTER_NEAREST);
-  as_light &= around;
+  const cv::Mat as_light = light_in_view & around;
   cv::Mat opened;
   cv::morphologyEx(as_light, opened, cv::MORPH_OPEN, disc(kStubOpeningMm / mm_per_px));
   TopFace result;
@@ -227,10 +226,10 @@ RegisteredResult run_registered_sealpath(const cv::Mat& photo, const CameraModel
   // The view is square-on at z = H: its field mode's mm are the field frame's.
   if (placement) {
     result.placement = placement;
-    for (const cv::Point2d& p : result.field.outline_mm) result.machine_outline_mm.push_back(placement->to_machine(p));
     result.machine = result.field;
-    vision::plan_path(result.machine_outline_mm, options.path, result.view_mm_per_px, result.machine);
-    result.machine.outline_mm = result.machine_outline_mm;  // the whole result in machine mm
+    result.machine.outline_mm.clear();  // the whole result in machine mm
+    for (const cv::Point2d& p : result.field.outline_mm) result.machine.outline_mm.push_back(placement->to_machine(p));
+    vision::plan_path(result.machine.outline_mm, options.path, result.view_mm_per_px, result.machine);
     result.start_field_mm = placement->to_field(result.machine.start_mm);
   } else {
     result.start_field_mm = result.field.start_mm;

@@ -35,7 +35,6 @@ struct RegisteredResult {
   // With a placement: the outline in machine mm and the path on the machine's lattice (anchored at
   // machine zero); `machine`'s outline_mm, lattice and start_mm are all in machine mm.
   std::optional<MachinePlacement> placement;
-  std::vector<cv::Point2d> machine_outline_mm;
   vision::SealpathResult machine;
   // The path's start in the field frame (for the codes file's start_mm) and in the photo.
   cv::Point2d start_field_mm;
