@@ -44,6 +44,7 @@ add_executable(sealsim
   src/sealsim/motion_trace.cpp
   src/sealsim/pacer.cpp
   src/sealsim/pty_link.cpp
+  src/sealsim/sign_on_reset.cpp
   src/sealsim/run_stats.cpp
   src/sealsim/table_options.cpp
 )

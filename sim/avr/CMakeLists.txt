@@ -4,6 +4,7 @@
 add_library(autoseal_avr_machine STATIC
   src/avr_machine.cpp
   src/elf_symbols.cpp
+  src/intel_hex.cpp
   src/firmware_cost.cpp
   src/firmware_machine.cpp
   src/plant_wiring.cpp

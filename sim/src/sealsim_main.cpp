@@ -64,6 +64,10 @@ struct Options {
   std::vector<std::string> switch_faults;  // SWITCH=KIND[@S]
   std::string config;
   std::string firmware;  // sealfw.elf: run the image in simavr instead of the host core
+  std::string bootloader;           // the boot section's .hex: a Mega with its bootloader
+  std::vector<std::string> images;  // sealfw.elf builds that may be flashed through it
+  // The controller is a simulated ATmega2560 (an image, a bootloader, or both).
+  bool on_chip() const { return !firmware.empty() || !bootloader.empty(); }
   std::string eeprom;    // the EEPROM's file; "": the default path, "none": none
   double speed = 1.0;
   bool exit_after_job = false;
@@ -79,7 +83,7 @@ struct Options {
 std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& config,
                                            const std::vector<std::string>& controller_keys,
                                            uint64_t seed) {
-  if (!opt.firmware.empty()) {
+  if (opt.on_chip()) {
 #ifdef AUTOSEAL_HAVE_SIMAVR
     if (!controller_keys.empty()) {
       std::string list;
@@ -98,7 +102,8 @@ std::unique_ptr<sim::Machine> make_machine(const Options& opt, sim::SimConfig& c
           std::to_string(config.controller.travel_y_mm) +
           " mm: give the table the image's travel (x.travel_mm, y.travel_mm, --travel)");
     }
-    return sim::make_firmware_machine(opt.firmware, config.plant, opt.baud);
+    return sim::make_firmware_machine({opt.firmware, opt.bootloader, opt.images}, config.plant,
+                                      opt.baud);
 #else
     (void)controller_keys;
     throw std::runtime_error("--firmware: this sealsim was built without simavr/libelf");
@@ -152,7 +157,7 @@ Table set_up(const Options& opt, sim::SimConfig& config, sim::FaultPlan& plan) {
                                       sim::switch_fault_option_name(f.fault));
     }
   }
-  if (!opt.firmware.empty() && !plan.switch_faults.empty()) {
+  if (opt.on_chip() && !plan.switch_faults.empty()) {
     throw std::runtime_error(
         "--switch-fault with a time (@S) needs the host core; with --firmware give the fault from "
         "power-up (SWITCH=KIND)");
@@ -207,7 +212,7 @@ int run(Options opt) {
 
   OutputQueue console(kConsoleQueueBytes);
   // The link exists before the path is announced, so a reader of the first line can use either.
-  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, !opt.no_reset_on_open);
+  sim::PtyLink link(opt.link, opt.rx, opt.tx, seed, !opt.no_reset_on_open, !opt.bootloader.empty());
   console.keep(STDOUT_FILENO, link.slave_path() + "\n");
   sim::CodeTrace trace(opt.trace);
   sim::MotionTrace motion(opt.motion_trace, opt.motion_period_ms);
@@ -282,7 +287,10 @@ int run(Options opt) {
       contour.stop();
       previous = machine->view().state;
     }
-    link.to_controller(*machine, wall_dt, !finishing_since);
+    if (link.to_controller(*machine, wall_dt, !finishing_since)) {  // avrdude's sign-on
+      contour.stop();
+      previous = machine->view().state;
+    }
     machine->step();
     eeprom.poll(*machine);
     link.to_host(*machine, wall_dt, !finishing_since);
@@ -360,7 +368,7 @@ int run(Options opt) {
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   console.keep(STDOUT_FILENO,
-               stats.text({*machine, contour, link, schedule, !opt.firmware.empty(), opt.speed,
+               stats.text({*machine, contour, link, schedule, opt.on_chip(), opt.speed,
                            wall_s, trace.dropped_rows(), motion.dropped_rows(), table.frame,
                            table.power_up, table.power_up_faults}));
   console.close();  // the one wait for the reader of stdout: the simulation is over
@@ -422,7 +430,18 @@ int main(int argc, char** argv) {
                  "controller.travel_x_mm (and the y pair) are one value: set either")
       ->check(CLI::ExistingFile);
   app.add_option("--firmware", opt.firmware,
-                 "Run this sealfw.elf in simavr as the controller (hardware in the loop)");
+                 "Run this sealfw.elf in simavr as the controller (hardware in the loop); with "
+                 "--bootloader: the image already in flash");
+  app.add_option("--bootloader", opt.bootloader,
+                 "A Mega 2560 with this bootloader (.hex) in its boot section, started at every "
+                 "reset (BOOTRST), so avrdude can flash it over the pty (e.g. Debian's "
+                 "arduino-core-avr: /usr/share/arduino/hardware/arduino/avr/bootloaders/stk500v2/"
+                 "stk500boot_v2_mega2560.hex). Without --firmware the application section is "
+                 "erased, as a new board's. An STK500v2 sign-on after 250 ms of quiet line resets "
+                 "the chip first, as avrdude's DTR pulse does");
+  app.add_option("--image", opt.images,
+                 "With --bootloader: a sealfw.elf that may be flashed; when the flash holds its "
+                 "program, sealsim reads its probe (codes executed, cycle figures) (repeatable)");
   app.add_option("--eeprom", opt.eeprom,
                  "File of the controller's EEPROM (its saved settings), read at start, written "
                  "when a save completes and at exit; with --firmware the chip's own EEPROM "
@@ -461,7 +480,7 @@ int main(int argc, char** argv) {
           "heartbeats survives a lost one while --speed stays at or below 2.5.\n\n") +
       sim::controller_params_help());
   CLI11_PARSE(app, argc, argv);
-  if (!opt.firmware.empty() && opt.speed > 2.5) {
+  if (opt.on_chip() && opt.speed > 2.5) {
     std::fprintf(stderr,
                  "sealsim: warning: --speed %.1f with --firmware: the image's 500 ms link watchdog "
                  "is in simulated time (%.0f ms of wall time); a sender's 100 ms heartbeats may "

@@ -36,6 +36,18 @@ add_dependencies(hil_tests sealfw_image)
 autoseal_warnings(hil_tests)
 gtest_discover_tests(hil_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
 
+# The Mega 2560's stk500v2 bootloader (Debian's arduino-core-avr, scripts/bootstrap installs it):
+# the chip starts in it, and avrdude flashes through it.
+find_file(MEGA2560_BOOTLOADER stk500boot_v2_mega2560.hex
+  PATHS /usr/share/arduino/hardware/arduino/avr/bootloaders/stk500v2 NO_DEFAULT_PATH REQUIRED)
+add_executable(hil_bootloader_tests bootloader_hil_test.cpp)
+target_link_libraries(hil_bootloader_tests PRIVATE autoseal_avr_machine GTest::gtest_main)
+target_compile_definitions(hil_bootloader_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
+  MEGA2560_BOOTLOADER="${MEGA2560_BOOTLOADER}")
+add_dependencies(hil_bootloader_tests sealfw_image)
+autoseal_warnings(hil_bootloader_tests)
+gtest_discover_tests(hil_bootloader_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
+
 # The sealsend program against `sealsim --firmware sealfw.elf` over a real pty.
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)

@@ -41,6 +41,8 @@ inline constexpr uint8_t kCom4a1 = 1u << 7;
 inline constexpr uint8_t kCom4b1 = 1u << 5;
 inline constexpr uint16_t kRamStart = 0x200;
 inline constexpr size_t kEepromSize = 4096;       // E2END + 1
+// The boot section with the Mega's fuses (BOOTSZ = 00: 4096 words): the last 8 KiB of flash.
+inline constexpr uint32_t kBootSectionStart = 0x3E000;
 inline constexpr uint16_t kSpl = 0x5D;            // SPL, SPH follows
 inline constexpr uint16_t kReturnRegister = 24;   // r24: a bool result (avr-gcc ABI)
 

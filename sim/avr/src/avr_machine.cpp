@@ -17,6 +17,7 @@
 
 #include "atmega2560.h"
 #include "elf_symbols.h"
+#include "intel_hex.h"
 #include "probe.h"
 
 namespace autoseal::sim {
@@ -30,52 +31,102 @@ constexpr uint64_t kSubstepCycles = 400;      // 25 us: plant, PWM and encoders 
 
 }  // namespace
 
-AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud)
-    : irqs_(std::make_unique<Irqs>()),
-      plant_(plant),
-      baud_(baud),
-      cycles_per_byte_(baud == 0 ? 1 : static_cast<uint64_t>(kCpuHz) * 10 / baud) {
-  bool found = false;
-  const uint32_t probe = elf_symbol(elf_path, pins::kProbeSymbol, &found);
-  if (!found) {
-    throw std::runtime_error(elf_path + ": not a sealfw image (no " + pins::kProbeSymbol +
-                             " symbol, or not a readable ELF file)");
-  }
-  probe_address_ = static_cast<uint16_t>(probe & 0xFFFF);  // data space is 0x800000 + address
-  stop_program_address_ = elf_symbol(elf_path, "__stop_program", &found);
-  if (!found) throw std::runtime_error(elf_path + ": no __stop_program symbol");
-  control_pass_address_ = elf_symbol(elf_path, pins::kControlPassSymbol, &found);
-  if (!found) throw std::runtime_error(elf_path + ": no " + pins::kControlPassSymbol + " symbol");
-  heap_start_ = static_cast<uint16_t>(elf_symbol(elf_path, "__heap_start", &found) & 0xFFFF);
-  if (!found) heap_start_ = 0;
+namespace {
 
-  elf_firmware_t& firmware = irqs_->firmware;
-  // simavr's loader prints progress on stdout, where sealsim's first line must be the pty path.
+// simavr's ELF loader, with its progress messages kept off stdout (where sealsim's first line
+// must be the pty path). False when simavr cannot load the file.
+bool read_elf(const std::string& path, elf_firmware_t* firmware) {
   std::fflush(stdout);
   const int saved_stdout = ::dup(STDOUT_FILENO);
   const int null_fd = ::open("/dev/null", O_WRONLY);
   if (saved_stdout >= 0 && null_fd >= 0) ::dup2(null_fd, STDOUT_FILENO);
-  const int loaded = elf_read_firmware(elf_path.c_str(), &firmware);
+  const int loaded = elf_read_firmware(path.c_str(), firmware);
   std::fflush(stdout);
   if (saved_stdout >= 0) {
     ::dup2(saved_stdout, STDOUT_FILENO);
     ::close(saved_stdout);
   }
   if (null_fd >= 0) ::close(null_fd);
-  if (loaded != 0) {
+  return loaded == 0;
+}
+
+void free_elf(elf_firmware_t* firmware) {
+  std::free(firmware->flash);
+  std::free(firmware->eeprom);
+  std::free(firmware->fuse);
+  std::free(firmware->lockbits);
+  for (uint32_t i = 0; i < firmware->symbolcount; ++i) std::free(firmware->symbol[i]);
+  std::free(firmware->symbol);
+  *firmware = elf_firmware_t{};
+}
+
+}  // namespace
+
+ImageSymbols read_image_symbols(const std::string& elf_path) {
+  ImageSymbols image;
+  image.elf = elf_path;
+  bool found = false;
+  const uint32_t probe = elf_symbol(elf_path, pins::kProbeSymbol, &found);
+  if (!found) {
+    throw std::runtime_error(elf_path + ": not a sealfw image (no " + pins::kProbeSymbol +
+                             " symbol, or not a readable ELF file)");
+  }
+  image.probe = static_cast<uint16_t>(probe & 0xFFFF);  // data space is 0x800000 + address
+  image.stop_program = elf_symbol(elf_path, "__stop_program", &found);
+  if (!found) throw std::runtime_error(elf_path + ": no __stop_program symbol");
+  image.control_pass = elf_symbol(elf_path, pins::kControlPassSymbol, &found);
+  if (!found) throw std::runtime_error(elf_path + ": no " + pins::kControlPassSymbol + " symbol");
+  image.heap_start = static_cast<uint16_t>(elf_symbol(elf_path, "__heap_start", &found) & 0xFFFF);
+  if (!found) image.heap_start = 0;
+  elf_firmware_t firmware{};
+  if (!read_elf(elf_path, &firmware)) {
+    free_elf(&firmware);
     throw std::runtime_error(elf_path + ": simavr cannot load it");
+  }
+  if (firmware.flashbase != 0) {
+    free_elf(&firmware);
+    throw std::runtime_error(elf_path + ": its program does not start at address 0");
+  }
+  image.program.assign(firmware.flash, firmware.flash + firmware.flashsize);
+  free_elf(&firmware);
+  return image;
+}
+
+AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud)
+    : AvrMachine(AvrBoard{elf_path, "", {}}, plant, baud) {}
+
+AvrMachine::AvrMachine(const AvrBoard& board, const PlantParams& plant, uint32_t baud)
+    : irqs_(std::make_unique<Irqs>()),
+      plant_(plant),
+      baud_(baud),
+      cycles_per_byte_(baud == 0 ? 1 : static_cast<uint64_t>(kCpuHz) * 10 / baud) {
+  if (board.firmware_elf.empty() && board.bootloader_hex.empty()) {
+    throw std::invalid_argument("a board with neither an image nor a bootloader");
+  }
+  if (!board.firmware_elf.empty()) images_.push_back(read_image_symbols(board.firmware_elf));
+  for (const std::string& elf : board.known_images) {
+    if (elf != board.firmware_elf) images_.push_back(read_image_symbols(elf));
+  }
+  elf_firmware_t& firmware = irqs_->firmware;
+  if (!board.firmware_elf.empty() && !read_elf(board.firmware_elf, &firmware)) {
+    throw std::runtime_error(board.firmware_elf + ": simavr cannot load it");
   }
   avr_ = avr_make_mcu_by_name("atmega2560");
   if (avr_ == nullptr) throw std::runtime_error("simavr has no atmega2560 core");
   avr_init(avr_);
   avr_->frequency = kCpuHz;
   avr_->log = 0;  // simavr's own console messages would end up in sealsim's stdout
-  avr_load_firmware(avr_, &firmware);
+  if (!board.firmware_elf.empty()) avr_load_firmware(avr_, &firmware);
+  if (!board.bootloader_hex.empty()) load_bootloader(board.bootloader_hex);
+  select_image(board.firmware_elf.empty() || bootloader_ ? nullptr : &images_.front());
   for (int i = 0; i < 4; ++i) encoder_vectors_[i] = kEncoderVectorNumbers[i] * avr_->vector_size * 2;
 
   uint32_t flags = 0;
   avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
-  flags &= ~static_cast<uint32_t>(AVR_UART_FLAG_STDIO);
+  // No console lines from the UART; and no poll sleep: simavr would otherwise sleep in wall time
+  // on every read of the status register with nothing received, which a polling program (the
+  // bootloader) does in a tight loop: simulated time would crawl and avrdude time out.
+  flags &= ~static_cast<uint32_t>(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
   avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
   irqs_->uart_in = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
   avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
@@ -124,13 +175,65 @@ AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, ui
 
 AvrMachine::~AvrMachine() {
   if (avr_ != nullptr) avr_terminate(avr_);
-  elf_firmware_t& firmware = irqs_->firmware;
-  std::free(firmware.flash);
-  std::free(firmware.eeprom);
-  std::free(firmware.fuse);
-  std::free(firmware.lockbits);
-  for (uint32_t i = 0; i < firmware.symbolcount; ++i) std::free(firmware.symbol[i]);
-  std::free(firmware.symbol);
+  free_elf(&irqs_->firmware);
+}
+
+void AvrMachine::load_bootloader(const std::string& hex_path) {
+  const std::vector<HexRecord> records = read_intel_hex(hex_path);
+  if (records.empty()) throw std::runtime_error(hex_path + ": no data records");
+  const uint32_t flash_bytes = avr_->flashend + 1;
+  for (const HexRecord& r : records) {
+    if (r.address < atmega2560::kBootSectionStart || r.address + r.bytes.size() > flash_bytes) {
+      char range[80];
+      std::snprintf(range, sizeof range, "0x%05X..0x%05X", static_cast<unsigned>(r.address),
+                    static_cast<unsigned>(r.address + r.bytes.size()));
+      throw std::runtime_error(hex_path + ": data at " + range +
+                               ", outside the boot section (0x3E000..0x40000): not a Mega 2560 "
+                               "bootloader");
+    }
+    std::memcpy(avr_->flash + r.address, r.bytes.data(), r.bytes.size());
+  }
+  // BOOTRST programmed: every reset starts the bootloader, which starts the application at 0.
+  avr_->reset_pc = atmega2560::kBootSectionStart;
+  avr_->pc = avr_->reset_pc;
+  avr_->codeend = avr_->flashend;
+  bootloader_ = true;
+}
+
+std::vector<uint8_t> AvrMachine::application_flash() const {
+  const uint32_t end = bootloader_ ? atmega2560::kBootSectionStart : avr_->flashend + 1;
+  return std::vector<uint8_t>(avr_->flash, avr_->flash + end);
+}
+
+void AvrMachine::select_image(const ImageSymbols* image) {
+  running_ = image;
+  probe_address_ = image ? image->probe : 0;
+  stop_program_address_ = image ? image->stop_program : 0;
+  control_pass_address_ = image ? image->control_pass : 0;
+  heap_start_ = image ? image->heap_start : 0;
+}
+
+void AvrMachine::on_application_start() {
+  // The bootloader jumped to 0: which image is it? Known by its program bytes in flash.
+  const ImageSymbols* found = nullptr;
+  for (const ImageSymbols& image : images_) {
+    if (image.program.size() <= atmega2560::kBootSectionStart &&
+        std::memcmp(avr_->flash, image.program.data(), image.program.size()) == 0) {
+      found = &image;
+      break;
+    }
+  }
+  select_image(found);
+  if (running_ != nullptr) {
+    avr_->data[probe_address_ + pins::kProbeMagic] = 0;
+    avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
+  }
+  probe_live_ = false;
+  probe_seen_ = 0;
+  in_control_pass_ = false;
+  last_pass_cycle_ = 0;
+  pass_return_cycle_ = 0;
+  in_encoder_isr_ = false;
 }
 
 uint64_t AvrMachine::cycles() const { return avr_->cycle; }
@@ -152,8 +255,12 @@ void AvrMachine::on_uart_xoff(avr_irq_t*, uint32_t, void* self) {
 void AvrMachine::after_reset() {
   // RAM survives a reset, the probe's magic too until the C runtime clears .bss a few thousand
   // cycles later: clear it now (as the runtime will) so old records are never read as new ones.
-  avr_->data[probe_address_ + pins::kProbeMagic] = 0;
-  avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
+  if (running_ != nullptr) {
+    avr_->data[probe_address_ + pins::kProbeMagic] = 0;
+    avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
+  }
+  // With a bootloader, the application is not known until it starts.
+  if (bootloader_) select_image(nullptr);
   // The reset returned the ports to their power-on state: drive the switch and encoder pins
   // again at the levels they really have.
   std::memset(irqs_->external_mask, 0, sizeof irqs_->external_mask);
@@ -221,7 +328,11 @@ void AvrMachine::set_eeprom(const std::vector<uint8_t>& bytes) {
   avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &desc);
 }
 
-void AvrMachine::hang_main_loop() { avr_->pc = stop_program_address_; }
+bool AvrMachine::hang_main_loop() {
+  if (running_ == nullptr) return false;
+  avr_->pc = stop_program_address_;
+  return true;
+}
 
 void AvrMachine::host_write(const uint8_t* bytes, size_t size) {
   to_controller_.insert(to_controller_.end(), bytes, bytes + size);
@@ -233,27 +344,37 @@ std::vector<uint8_t> AvrMachine::host_read() {
   return out;
 }
 
+void AvrMachine::on_mcu_reset() {
+  // The reset vector (the bootloader's with one): a watchdog (or injected) reset; the firmware
+  // starts from scratch.
+  const bool was_live = probe_live_;
+  after_reset();
+  if (was_live || bootloader_) ++boots_;  // with a bootloader, every start counts
+  probe_live_ = false;
+  in_control_pass_ = false;
+  last_pass_cycle_ = 0;
+  pass_return_cycle_ = 0;
+  probe_seen_ = 0;
+  in_encoder_isr_ = false;
+}
+
 void AvrMachine::run_until(uint64_t cycle) {
   while (avr_->cycle < cycle) {
+    const avr_flashaddr_t before = avr_->pc;
     const int state = avr_run(avr_);
     if (state == cpu_Done || state == cpu_Crashed) {
       // The image stopped for good (simavr's view of a crash): what a real part does after a
       // watchdog reset is to start again, so do that.
       avr_reset(avr_);
     }
-    if (avr_->pc == 0) {
-      // The reset vector: a watchdog (or injected) reset; the firmware starts from scratch.
-      after_reset();
-      if (probe_live_) ++boots_;
-      probe_live_ = false;
-      in_control_pass_ = false;
-      last_pass_cycle_ = 0;
-      pass_return_cycle_ = 0;
-      probe_seen_ = 0;
-      in_encoder_isr_ = false;
+    // Not a reset: an erased application section run through to the bootloader's first word.
+    const bool fell_through = bootloader_ && before + 2 == avr_->reset_pc;
+    if (avr_->pc == avr_->reset_pc && !fell_through) on_mcu_reset();
+    if (bootloader_ && avr_->pc == 0) on_application_start();
+    if (running_ != nullptr) {
+      time_control_pass();
+      time_encoder_isr();
     }
-    time_control_pass();
-    time_encoder_isr();
   }
 }
 

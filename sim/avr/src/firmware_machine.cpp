@@ -13,21 +13,24 @@ namespace {
 
 class FirmwareMachine final : public Machine {
  public:
-  FirmwareMachine(const std::string& elf, const PlantParams& plant, uint32_t baud)
-      : elf_(elf), m_(elf, plant, baud) {
+  FirmwareMachine(const AvrBoard& board, const PlantParams& plant, uint32_t baud)
+      : board_(board), m_(board, plant, baud) {
     m_.paint_stack();
   }
 
-  std::string description() const override { return elf_ + " in simavr (ATmega2560, 16 MHz)"; }
+  std::string description() const override {
+    std::string on_board = board_.firmware_elf;
+    if (!board_.bootloader_hex.empty()) {
+      on_board = board_.bootloader_hex + (on_board.empty() ? " (flash erased)" : " and " + on_board);
+    }
+    return on_board + " in simavr (ATmega2560, 16 MHz)";
+  }
   void step() override { m_.step(); }
   void reset(ResetCause cause) override {
     m_.reset(cause);
     monitor_.reset();
   }
-  bool hang_main_loop() override {
-    m_.hang_main_loop();
-    return true;
-  }
+  bool hang_main_loop() override { return m_.hang_main_loop(); }
   void host_write(const uint8_t* data, size_t size) override { m_.host_write(data, size); }
   std::vector<uint8_t> host_read() override {
     std::vector<uint8_t> bytes = m_.host_read();
@@ -49,7 +52,7 @@ class FirmwareMachine final : public Machine {
   std::vector<std::string> extra_stats() const override {
     const FirmwareCost c = m_.cost();
     const RamUse ram = m_.ram_use();
-    char line[3][200];
+    char line[4][240];
     std::snprintf(line[0], sizeof line[0],
                   "firmware cycles:     control loop pass last %u, max %u (of 16000 a period); "
                   "encoder ISR max %u; missed ticks %u",
@@ -60,25 +63,43 @@ class FirmwareMachine final : public Machine {
                   ram.static_bytes, ram.stack_max_bytes, ram.free_bytes);
     std::snprintf(line[2], sizeof line[2], "MCU boots:           %u (watchdog resets included)",
                   m_.boots());
-    return {line[0], line[1], line[2]};
+    if (!m_.has_bootloader()) return {line[0], line[1], line[2]};
+    const ImageSymbols* image = m_.image();
+    std::snprintf(line[3], sizeof line[3], "image in flash:      %s",
+                  image != nullptr ? image->elf.c_str()
+                                   : "none of --firmware/--image (its probe is not read)");
+    return {line[0], line[1], line[2], line[3]};
   }
 
  private:
-  std::string elf_;
+  AvrBoard board_;
   AvrMachine m_;
   WireMonitor monitor_;
 };
 
 }  // namespace
 
-std::unique_ptr<Machine> make_firmware_machine(const std::string& elf_path, const PlantParams& plant,
-                                               uint32_t baud) {
+namespace {
+
+void check_file(const char* option, const std::string& path) {
   struct stat st{};
-  if (::stat(elf_path.c_str(), &st) != 0) {
-    throw std::runtime_error("--firmware " + elf_path + ": no such file");
+  if (::stat(path.c_str(), &st) != 0) {
+    throw std::runtime_error(std::string(option) + " " + path + ": no such file");
   }
-  if (!S_ISREG(st.st_mode)) throw std::runtime_error("--firmware " + elf_path + ": not a file");
-  return std::make_unique<FirmwareMachine>(elf_path, plant, baud);
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error(std::string(option) + " " + path + ": not a file");
+}
+
+}  // namespace
+
+std::unique_ptr<Machine> make_firmware_machine(const AvrBoard& board, const PlantParams& plant,
+                                               uint32_t baud) {
+  if (!board.firmware_elf.empty()) check_file("--firmware", board.firmware_elf);
+  if (!board.bootloader_hex.empty()) check_file("--bootloader", board.bootloader_hex);
+  for (const std::string& image : board.known_images) check_file("--image", image);
+  if (!board.known_images.empty() && board.bootloader_hex.empty()) {
+    throw std::runtime_error("--image needs --bootloader: without one, the flash holds --firmware only");
+  }
+  return std::make_unique<FirmwareMachine>(board, plant, baud);
 }
 
 }  // namespace autoseal::sim

@@ -99,10 +99,12 @@ bool AutoReset::resets_now(Pty& pty) {
 }
 
 PtyLink::PtyLink(const std::string& symlink_path, const FaultRates& to_controller,
-                 const FaultRates& to_host, uint64_t seed, bool reset_on_open)
+                 const FaultRates& to_host, uint64_t seed, bool reset_on_open,
+                 bool reset_on_sign_on)
     : rx_faults_(to_controller, seed ^ 0x5eed0001u),
       tx_faults_(to_host, seed ^ 0x5eed0002u),
-      auto_reset_(reset_on_open) {
+      auto_reset_(reset_on_open),
+      sign_on_(reset_on_sign_on) {
   if (!symlink_path.empty()) {
     std::remove(symlink_path.c_str());
     if (symlink(pty_.slave_path().c_str(), symlink_path.c_str()) != 0) {
@@ -119,7 +121,7 @@ void PtyLink::remove_symlink() {
   symlink_path_.clear();
 }
 
-void PtyLink::to_controller(Machine& machine, double wall_dt, bool bursts) {
+bool PtyLink::to_controller(Machine& machine, double wall_dt, bool bursts) {
   uint8_t buffer[4096];
   for (;;) {
     const ssize_t n = read(pty_.fd(), buffer, sizeof buffer);
@@ -127,8 +129,12 @@ void PtyLink::to_controller(Machine& machine, double wall_dt, bool bursts) {
     rx_faults_.process(buffer, static_cast<size_t>(n), inbound_);
   }
   if (bursts) rx_faults_.tick(wall_dt, inbound_);
-  machine.host_write(inbound_.data(), inbound_.size());
+  bool reset = false;
+  const std::vector<uint8_t> bytes = sign_on_.filter(inbound_, wall_dt, &reset);
+  if (reset) machine.reset(ResetCause::kExternal);
+  machine.host_write(bytes.data(), bytes.size());
   inbound_.clear();
+  return reset;
 }
 
 void PtyLink::to_host(Machine& machine, double wall_dt, bool bursts) {

@@ -11,6 +11,7 @@
 
 #include "autoseal/sim/fault_injector.h"
 #include "autoseal/sim/machine.h"
+#include "sign_on_reset.h"
 
 namespace autoseal::sim {
 
@@ -76,8 +77,9 @@ class PtyLink {
  public:
   // `symlink_path` (may be empty): made to point at the slave before anyone is told its path.
   // `reset_on_open`: model the board's auto-reset (AutoReset) or not (--no-reset-on-open).
+  // `reset_on_sign_on`: a bootloader's board, reset by avrdude's sign-on (SignOnReset).
   PtyLink(const std::string& symlink_path, const FaultRates& to_controller,
-          const FaultRates& to_host, uint64_t seed, bool reset_on_open);
+          const FaultRates& to_host, uint64_t seed, bool reset_on_open, bool reset_on_sign_on);
   // Removes the symlink.
   ~PtyLink();
   PtyLink(const PtyLink&) = delete;
@@ -93,8 +95,9 @@ class PtyLink {
 
   // What the host wrote since the last call, through the faults, into the controller's UART.
   // `bursts`: garbage bursts may come (not once the job is finishing); `wall_dt` is the wall time
-  // since the last call.
-  void to_controller(Machine& machine, double wall_dt, bool bursts);
+  // since the last call. True when an STK500v2 sign-on reset the machine first (SignOnReset).
+  bool to_controller(Machine& machine, double wall_dt, bool bursts);
+  const SignOnReset& sign_on_reset() const { return sign_on_; }
   // What the controller sent, through the faults, to the host; what the host does not read is
   // kept up to 64 KiB and then thrown away (a line that nobody reads overruns).
   void to_host(Machine& machine, double wall_dt, bool bursts);
@@ -113,6 +116,7 @@ class PtyLink {
   FaultInjector tx_faults_;  // controller -> host
   Pty pty_;
   AutoReset auto_reset_;
+  SignOnReset sign_on_;
   std::vector<uint8_t> inbound_;
   std::vector<uint8_t> pending_out_;
 };

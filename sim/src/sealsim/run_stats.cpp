@@ -100,6 +100,10 @@ std::string RunStats::text(const RunFigures& run) const {
   const AutoReset& dtr = run.link.auto_reset();
   appendf(out, "  resets on open:      %u of %u opens%s\n", dtr.resets(), dtr.opens(),
           dtr.modelled() ? "" : " (--no-reset-on-open)");
+  if (run.link.sign_on_reset().resets() > 0) {
+    appendf(out, "  resets by a sign-on: %u (avrdude's STK500v2 sign-on, as its DTR pulse)\n",
+            run.link.sign_on_reset().resets());
+  }
   appendf(out, "  hangs injected:      %u\n", run.schedule.hangs());
   if (run.schedule.estop_at_s()) {
     appendf(out, "  e-stop pressed:      at %.3f s\n", *run.schedule.estop_at_s());

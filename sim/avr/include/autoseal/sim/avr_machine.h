@@ -44,11 +44,43 @@ struct RamUse {
   uint32_t free_bytes = 0;       // never touched between the static data and the deepest stack
 };
 
+// What the simulated board holds at power-up.
+struct AvrBoard {
+  // The image in flash; empty: an erased application section (only with a bootloader).
+  std::string firmware_elf;
+  // The bootloader in the boot section (Intel HEX), started at every reset as the Mega's fuses
+  // ask (BOOTRST programmed, a 4 KiB-word boot section at 0x3E000); empty: none, the chip starts
+  // at 0 with the image.
+  std::string bootloader_hex;
+  // sealfw images that may be written through the bootloader. When the application starts, the
+  // one whose program is what the flash holds (firmware_elf among them) gives the harness its
+  // probe, control pass and RAM layout; with none, the image runs unobserved: no code-done
+  // records, no cycle figures.
+  std::vector<std::string> known_images;
+};
+
+// A sealfw image's addresses the harness uses, from its ELF symbols, and its program bytes from
+// address 0, by which it is recognised in flash.
+struct ImageSymbols {
+  std::string elf;
+  uint16_t probe = 0;
+  uint32_t stop_program = 0;
+  uint32_t control_pass = 0;
+  uint16_t heap_start = 0;  // the linker's __heap_start; 0 when absent
+  std::vector<uint8_t> program;
+};
+
+// Throws std::runtime_error naming the file when it is not a readable sealfw ELF image.
+ImageSymbols read_image_symbols(const std::string& elf_path);
+
 class AvrMachine {
  public:
   // Loads the image; throws std::runtime_error naming the file when it cannot (not an ELF, no
   // probe symbol: not a sealfw image).
   AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud);
+  // The board as `board` says (a bootloader, an image, both); throws std::runtime_error naming
+  // the file that cannot be loaded, std::invalid_argument for a board with nothing to run.
+  AvrMachine(const AvrBoard& board, const PlantParams& plant, uint32_t baud);
   ~AvrMachine();
   AvrMachine(const AvrMachine&) = delete;
   AvrMachine& operator=(const AvrMachine&) = delete;
@@ -84,8 +116,15 @@ class AvrMachine {
   void set_code_done(std::function<void(const core::CodeDone&)> fn) { code_done_ = std::move(fn); }
 
   // A hung main loop: the CPU jumps into the C runtime's final endless loop with interrupts on.
-  // Nothing but the AVR watchdog can bring it back.
-  void hang_main_loop();
+  // Nothing but the AVR watchdog can bring it back. False (nothing done) when the image running
+  // is not a known one.
+  bool hang_main_loop();
+  // The known image the flash holds as it runs now (nullptr: none, or the bootloader is running
+  // and the application has not started yet).
+  const ImageSymbols* image() const { return running_; }
+  bool has_bootloader() const { return bootloader_; }
+  // The flash from address 0 up to the boot section: what a programmer wrote there.
+  std::vector<uint8_t> application_flash() const;
 
   Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
@@ -116,6 +155,10 @@ class AvrMachine {
   struct Irqs;  // simavr's handles of the wired pins (public for src/'s helpers only)
 
  private:
+  void load_bootloader(const std::string& hex_path);
+  void on_mcu_reset();
+  void on_application_start();
+  void select_image(const ImageSymbols* image);
   void run_cycles(uint64_t cycles);
   void run_until(uint64_t cycle);
   void read_outputs();
@@ -138,6 +181,9 @@ class AvrMachine {
   Plant plant_;
   uint32_t baud_;
   uint64_t cycles_per_byte_;
+  bool bootloader_ = false;
+  std::vector<ImageSymbols> images_;
+  const ImageSymbols* running_ = nullptr;  // one of images_, or none
   uint16_t probe_address_ = 0;
   uint16_t heap_start_ = 0;  // first byte after the static data (the linker's __heap_start)
   bool stack_painted_ = false;
