@@ -18,11 +18,14 @@ include(ExternalProject)
 find_program(AVR_GXX avr-g++ REQUIRED)
 set(SEALFW_IMAGE_DIR ${CMAKE_BINARY_DIR}/firmware-image)
 set(SEALFW_ELF ${SEALFW_IMAGE_DIR}/sealfw.elf)
+# Where flash_hil_test's sealsim puts its pty (--link): the image build's `flash` target port.
+set(SEALFW_FLASH_PORT ${CMAKE_BINARY_DIR}/flash-test-port)
 ExternalProject_Add(sealfw_image
   SOURCE_DIR ${PROJECT_SOURCE_DIR}
   BINARY_DIR ${SEALFW_IMAGE_DIR}
   CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-gcc.cmake
              -DCMAKE_BUILD_TYPE=MinSizeRel -DAUTOSEAL_WERROR=${AUTOSEAL_WERROR}
+             -DAVRDUDE_PORT=${SEALFW_FLASH_PORT}
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${SEALFW_ELF})
@@ -47,6 +50,22 @@ target_compile_definitions(hil_bootloader_tests PRIVATE SEALFW_ELF="${SEALFW_ELF
 add_dependencies(hil_bootloader_tests sealfw_image)
 autoseal_warnings(hil_bootloader_tests)
 gtest_discover_tests(hil_bootloader_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
+
+# The project's `flash` target (avrdude) against sealsim --bootloader over a real pty.
+if(TARGET sealsim)
+  find_program(AVRDUDE_PROGRAM avrdude REQUIRED)
+  add_executable(hil_flash_tests flash_hil_test.cpp)
+  target_include_directories(hil_flash_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
+  target_link_libraries(hil_flash_tests PRIVATE GTest::gtest_main)
+  target_compile_definitions(hil_flash_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
+    SEALFW_IMAGE_DIR="${SEALFW_IMAGE_DIR}" SEALFW_FLASH_PORT="${SEALFW_FLASH_PORT}"
+    MEGA2560_BOOTLOADER="${MEGA2560_BOOTLOADER}" SEALSIM_PATH="$<TARGET_FILE:sealsim>"
+    CMAKE_COMMAND_PATH="${CMAKE_COMMAND}")
+  add_dependencies(hil_flash_tests sealsim sealfw_image)
+  autoseal_warnings(hil_flash_tests)
+  gtest_discover_tests(hil_flash_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil
+    RESOURCE_LOCK sealfw_flash_port)
+endif()
 
 # The sealsend program against `sealsim --firmware sealfw.elf` over a real pty.
 if(TARGET sealsend AND TARGET sealsim)
