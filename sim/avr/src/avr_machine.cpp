@@ -29,6 +29,15 @@ using atmega2560::kEncoderVectorNumbers;
 constexpr uint64_t kCyclesPerMs = kCpuHz / 1000;
 constexpr uint64_t kSubstepCycles = 400;      // 25 us: plant, PWM and encoders update this often
 
+// simavr polls an INTn pin held low every cycle for as long as it stays low when its interrupt was
+// in the reset's low-level mode as it went low ("strict" level triggering), even after the
+// program has set the pin to any-edge: with two encoder pins resting low, 3000 host instructions
+// per AVR cycle. Neither image uses a level-triggered INTn (sealfw: any edge on INT0, INT2..INT5;
+// the bootloader: no interrupts), so the polling goes; simavr's reset turns it on again.
+void no_level_polling(avr_t* avr) {
+  for (uint8_t i = 0; i < 8; ++i) avr_extint_set_strict_lvl_trig(avr, i, 0);
+}
+
 }  // namespace
 
 namespace {
@@ -114,6 +123,7 @@ AvrMachine::AvrMachine(const AvrBoard& board, const PlantParams& plant, uint32_t
   avr_ = avr_make_mcu_by_name("atmega2560");
   if (avr_ == nullptr) throw std::runtime_error("simavr has no atmega2560 core");
   avr_init(avr_);
+  no_level_polling(avr_);
   avr_->frequency = kCpuHz;
   avr_->log = 0;  // simavr's own console messages would end up in sealsim's stdout
   if (!board.firmware_elf.empty()) avr_load_firmware(avr_, &firmware);
@@ -261,6 +271,7 @@ void AvrMachine::after_reset() {
   }
   // With a bootloader, the application is not known until it starts.
   if (bootloader_) select_image(nullptr);
+  no_level_polling(avr_);
   // The reset returned the ports to their power-on state: drive the switch and encoder pins
   // again at the levels they really have.
   std::memset(irqs_->external_mask, 0, sizeof irqs_->external_mask);
