@@ -1,5 +1,5 @@
 // The handshake alone, on a real Link and command channel, with the controller's HELLO, STATUS,
-// ACKs and NAKs scripted by hand and made-up time: the lone 0x00 and the CONNECT probes, the
+// ACKs and NAKs scripted by hand and made-up time: the silence and the CONNECT probes, the
 // version and step checks, a fault at connect, a stale job aborted before START, START's answers.
 #include "autoseal/sender/handshake.h"
 
@@ -41,12 +41,15 @@ struct Shaking {
   Handshake shake{job, options, phase, w.link, commands, verdict, w.notices};
 };
 
-TEST(Handshake, FlushesThenProbesWithConnectAfterASecondUntilTheTimeout) {
+TEST(Handshake, SaysNothingForASecondThenProbesWithConnectUntilTheTimeout) {
   Shaking s;
   s.shake.begin(at_ms(0));
   EXPECT_EQ(s.phase, Phase::kConnecting);
-  EXPECT_EQ(s.w.wire.flushes, 1);
+  // Not a byte before the first probe: a Mega the open reset is in its bootloader for 836 ms,
+  // and a byte then would keep it there (tests/hil/flash_hil_test.cpp).
+  EXPECT_EQ(s.w.wire.flushes, 0);
   EXPECT_TRUE(s.w.wire.frames.empty());
+  EXPECT_GT(kConnectProbeAfter, std::chrono::milliseconds(836));
   std::vector<int64_t> probes;
   HandshakeStep step;
   int64_t ms = 0;

@@ -40,7 +40,8 @@ int64_t ms_of(TimePoint t) {
 TEST(MachineSession, ConnectsWithHelloAndStatusThenIsIdle) {
   MachineBench b;
   b.session.begin(at_ms(0));
-  EXPECT_EQ(b.wire.flushes, 1) << "the lone 0x00 first";
+  EXPECT_EQ(b.wire.flushes, 0) << "nothing before the first probe: a Mega's bootloader listens";
+  EXPECT_TRUE(b.wire.frames.empty());
   EXPECT_FALSE(b.session.idle());
   b.answer(testing::machine_hello(), 10);
   ASSERT_EQ(b.wire.count(MessageType::kGetStatus), 1u);

@@ -51,7 +51,6 @@ Handshake::Handshake(const Job& job, const SessionOptions& options, Phase& phase
 
 void Handshake::begin(TimePoint now) {
   phase_ = Phase::kConnecting;
-  link_.flush(now);
   connect_deadline_ = now + options_.timing.connect_timeout;
   next_probe_ = now + options_.timing.connect_probe_after;
 }

@@ -6,13 +6,6 @@
 
 namespace autoseal::sender {
 
-void Link::flush(TimePoint now) {
-  static constexpr uint8_t kFlush[1] = {kFrameDelimiter};
-  writer_.write(kFlush);
-  stats_.tx_bytes += 1;
-  last_tx_ = now;
-}
-
 void Link::write_frame(std::span<const uint8_t> frame, uint8_t type, uint8_t seq, TimePoint now) {
   // A leading delimiter ends whatever line noise the controller's decoder holds, so a garbage
   // burst on an idle line costs nothing instead of the frame after it (docs/protocol.md, "Host

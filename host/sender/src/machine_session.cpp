@@ -180,7 +180,6 @@ bool MachineSession::idle() const {
 void MachineSession::begin(TimePoint now) {
   if (phase_ != MachinePhase::kNotStarted) return;
   phase_ = MachinePhase::kConnecting;
-  link_.flush(now);
   connect_deadline_ = now + options_.timing.connect_timeout;
   next_probe_ = now + options_.timing.connect_probe_after;
 }

@@ -1,5 +1,6 @@
-// The handshake: everything between opening the port and the job's first code. The lone 0x00,
-// the wait for HELLO with CONNECT probes after connect_probe_after (every connect_probe_interval
+// The handshake: everything between opening the port and the job's first code. The wait for
+// HELLO, silent for connect_probe_after (kConnectProbeAfter: a Mega the open reset is still in its
+// bootloader), then with CONNECT probes (every connect_probe_interval
 // until connect_timeout), the protocol-version and step-geometry checks, GET_STATUS, CLEAR_FAULT
 // of a latched fault when asked, ABORT of a job an earlier run left behind, and START until its
 // ACK shows the job running (or a STATUS shows our own START's job held untouched). It is not the
@@ -41,7 +42,7 @@ class Handshake {
   Handshake(const Job& job, const SessionOptions& options, Phase& phase, Link& link,
             CommandChannel& commands, Verdict& verdict, SessionObserver& observer);
 
-  // Right after the port opened: the lone 0x00 and the connect timers.
+  // Right after the port opened: the connect timers (nothing is sent before the first probe).
   void begin(TimePoint now);
   // While connecting: a CONNECT probe when due, the end when no HELLO came in time.
   HandshakeStep service(TimePoint now);

@@ -41,8 +41,6 @@ class Link {
   Link(LinkWriter& writer, SessionObserver& observer, SessionStats& stats, uint8_t first_seq)
       : writer_(writer), observer_(observer), stats_(stats), next_seq_(first_seq) {}
 
-  // The lone 0x00 right after the port opened: ends whatever the controller's decoder holds.
-  void flush(TimePoint now);
 
   // Encodes, numbers and writes one message; returns its seq. With `keep`, the frame's bytes
   // (without the leading delimiter) are copied there for a later resend().

@@ -1,6 +1,6 @@
 // The machine commands of sealsend (everything but streaming a job) as a pure state machine,
 // like StreamSession: bytes, time and requests in, frames and reports out, no I/O. It connects
-// (lone 0x00, HELLO with CONNECT probes, the protocol check, GET_STATUS), then runs queued
+// (HELLO, then CONNECT probes after kConnectProbeAfter of silence, the protocol check, GET_STATUS), then runs queued
 // operations one at a time: STATUS queries, HOME (waits through HOMING to IDLE and homed),
 // MOVE_TO (through MOVING to IDLE), JOG (relative: to IDLE; continuous: refreshed every
 // jog_refresh, well inside the controller's 200 ms dead-man, until stopped), GET/SET/SAVE of
@@ -35,9 +35,9 @@ namespace autoseal::sender {
 
 struct MachineTiming {
   // 0 on a port this run already talked through (the board did not reset): CONNECT at once.
-  Duration connect_probe_after = std::chrono::milliseconds(1000);
-  Duration connect_probe_interval = std::chrono::milliseconds(250);
-  Duration connect_timeout = std::chrono::milliseconds(3000);
+  Duration connect_probe_after = kConnectProbeAfter;
+  Duration connect_probe_interval = kConnectProbeInterval;
+  Duration connect_timeout = kConnectTimeout;
   Duration command_timeout = std::chrono::milliseconds(2000);  // one command's window
   Duration poll_interval = std::chrono::milliseconds(100);     // STATUS while moving (heartbeat)
   Duration jog_refresh = std::chrono::milliseconds(80);        // below kJogDeadManMs

@@ -3,7 +3,7 @@
 // an injected SessionObserver. No I/O, no clock, no threads inside, so every path (loss, reset,
 // fault, abort) is unit-tested with made-up time and messages; sealsend wires it to Boost.Asio.
 //
-// The rules it follows are docs/protocol.md's: handshake (lone 0x00, HELLO, CONNECT after a
+// The rules it follows are docs/protocol.md's: handshake (silence, HELLO, CONNECT after a
 // second), version and step-geometry checks, START, CODES within credit, cumulative ACKs,
 // go-back-N on NAK and on an adaptive timeout, heartbeats, stop-and-wait commands, reset and
 // link-loss detection. What it adds on the host side is described in docs/sealsend.md.

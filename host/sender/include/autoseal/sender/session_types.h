@@ -24,7 +24,7 @@ using Clock = std::chrono::steady_clock;
 using TimePoint = Clock::time_point;
 
 // Where the session's bytes go: the serial port in sealsend, a simulated line in tests. Each call
-// is one whole wire frame (or the lone 0x00 flush); it must not call back into the session.
+// is one whole wire frame; it must not call back into the session.
 class LinkWriter {
  public:
   virtual ~LinkWriter() = default;
@@ -41,12 +41,20 @@ struct Job {
   int32_t start_y_steps = 0;
 };
 
+// How long a sender says nothing after opening the port, waiting for a HELLO of its own. A Mega
+// that the open reset is in its stk500v2 bootloader for 836 ms (measured in simavr with Debian's
+// build), and any byte in that time keeps the bootloader listening for a programmer instead of
+// starting the controller; so this stays above it.
+inline constexpr Duration kConnectProbeAfter = std::chrono::milliseconds(1000);
+inline constexpr Duration kConnectProbeInterval = std::chrono::milliseconds(250);
+inline constexpr Duration kConnectTimeout = std::chrono::milliseconds(3000);  // no HELLO: nobody there
+
 // Times the session works with. The defaults are the protocol's; tests shorten some.
 struct SessionTiming {
   // Then CONNECT; 0 on a port this run already talked through (no reset on open: ask at once).
-  Duration connect_probe_after = std::chrono::milliseconds(1000);
-  Duration connect_probe_interval = std::chrono::milliseconds(250);  // 8 tries before the timeout
-  Duration connect_timeout = std::chrono::milliseconds(3000);      // no HELLO: nobody there
+  Duration connect_probe_after = kConnectProbeAfter;
+  Duration connect_probe_interval = kConnectProbeInterval;  // 8 tries before the timeout
+  Duration connect_timeout = kConnectTimeout;
   Duration heartbeat_interval = std::chrono::milliseconds(100);
   Duration link_timeout = std::chrono::milliseconds(2000);         // no valid frame: link lost
   Duration command_timeout = std::chrono::milliseconds(2000);      // PAUSE never answered: ABORT
