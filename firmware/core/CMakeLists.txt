@@ -2,6 +2,19 @@
 # C++14 without the standard library, no heap: the same sources build for the ATmega2560 and for
 # the host (sealsim, unit tests).
 set(AUTOSEAL_QUEUE_CAPACITY 512 CACHE STRING "Code queue capacity (power of two), reported in HELLO")
+set(AUTOSEAL_FIRMWARE_VERSION 0.2.0 CACHE STRING "The firmware's version, reported in HELLO (MAJOR.MINOR.PATCH, each 0..255)")
+if(NOT AUTOSEAL_FIRMWARE_VERSION MATCHES "^([0-9]+)\\.([0-9]+)\\.([0-9]+)$")
+  message(FATAL_ERROR "AUTOSEAL_FIRMWARE_VERSION is '${AUTOSEAL_FIRMWARE_VERSION}': expected MAJOR.MINOR.PATCH, e.g. 0.2.0")
+endif()
+set(_fw_version ${CMAKE_MATCH_1} ${CMAKE_MATCH_2} ${CMAKE_MATCH_3})
+foreach(part IN LISTS _fw_version)
+  if(part GREATER 255)
+    message(FATAL_ERROR "AUTOSEAL_FIRMWARE_VERSION is '${AUTOSEAL_FIRMWARE_VERSION}': each part is 0..255 (one HELLO byte)")
+  endif()
+endforeach()
+list(GET _fw_version 0 _fw_major)
+list(GET _fw_version 1 _fw_minor)
+list(GET _fw_version 2 _fw_patch)
 
 add_library(autoseal_core STATIC
   src/code_completion.cpp
@@ -17,7 +30,9 @@ add_library(autoseal_core STATIC
 )
 target_include_directories(autoseal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(autoseal_core PUBLIC autoseal_common)
-target_compile_definitions(autoseal_core PUBLIC AUTOSEAL_QUEUE_CAPACITY=${AUTOSEAL_QUEUE_CAPACITY})
+target_compile_definitions(autoseal_core PUBLIC AUTOSEAL_QUEUE_CAPACITY=${AUTOSEAL_QUEUE_CAPACITY}
+  AUTOSEAL_FIRMWARE_MAJOR=${_fw_major} AUTOSEAL_FIRMWARE_MINOR=${_fw_minor}
+  AUTOSEAL_FIRMWARE_PATCH=${_fw_patch})
 if(AUTOSEAL_TARGET_AVR)
   target_compile_options(autoseal_core PRIVATE -std=gnu++14)
 else()

@@ -51,20 +51,35 @@ add_dependencies(hil_bootloader_tests sealfw_image)
 autoseal_warnings(hil_bootloader_tests)
 gtest_discover_tests(hil_bootloader_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil)
 
-# The project's `flash` target (avrdude) against sealsim --bootloader over a real pty.
-if(TARGET sealsim)
+# The project's `flash` target (avrdude) against sealsim --bootloader over a real pty, and an
+# older build (another version in HELLO) for the board to hold before the flash.
+set(SEALFW_OLDER_VERSION 0.1.9)
+set(SEALFW_OLDER_ELF ${CMAKE_BINARY_DIR}/firmware-image-older/sealfw.elf)
+ExternalProject_Add(sealfw_image_older
+  SOURCE_DIR ${PROJECT_SOURCE_DIR}
+  BINARY_DIR ${CMAKE_BINARY_DIR}/firmware-image-older
+  CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-gcc.cmake
+             -DCMAKE_BUILD_TYPE=MinSizeRel -DAUTOSEAL_WERROR=${AUTOSEAL_WERROR}
+             -DAUTOSEAL_FIRMWARE_VERSION=${SEALFW_OLDER_VERSION}
+  BUILD_ALWAYS ON
+  INSTALL_COMMAND ""
+  BUILD_BYPRODUCTS ${SEALFW_OLDER_ELF})
+if(TARGET sealsim AND TARGET sealsend)
+  find_package(nlohmann_json REQUIRED)
   find_program(AVRDUDE_PROGRAM avrdude REQUIRED)
   add_executable(hil_flash_tests flash_hil_test.cpp)
   target_include_directories(hil_flash_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
-  target_link_libraries(hil_flash_tests PRIVATE GTest::gtest_main)
+  target_link_libraries(hil_flash_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(hil_flash_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
+    SEALFW_OLDER_ELF="${SEALFW_OLDER_ELF}" SEALFW_OLDER_VERSION="${SEALFW_OLDER_VERSION}"
+    SEALFW_VERSION="${AUTOSEAL_FIRMWARE_VERSION}" SEALSEND_PATH="$<TARGET_FILE:sealsend>"
     SEALFW_IMAGE_DIR="${SEALFW_IMAGE_DIR}" SEALFW_FLASH_PORT="${SEALFW_FLASH_PORT}"
     MEGA2560_BOOTLOADER="${MEGA2560_BOOTLOADER}" SEALSIM_PATH="$<TARGET_FILE:sealsim>"
     CMAKE_COMMAND_PATH="${CMAKE_COMMAND}")
-  add_dependencies(hil_flash_tests sealsim sealfw_image)
+  add_dependencies(hil_flash_tests sealsim sealsend sealfw_image sealfw_image_older)
   autoseal_warnings(hil_flash_tests)
   gtest_discover_tests(hil_flash_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS hil
-    RESOURCE_LOCK sealfw_flash_port)
+    RESOURCE_LOCK sealfw_flash_port ENVIRONMENT ${AUTOSEAL_TEST_STATE_HOME})
 endif()
 
 # The sealsend program against `sealsim --firmware sealfw.elf` over a real pty.

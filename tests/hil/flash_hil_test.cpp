@@ -1,8 +1,9 @@
-// Flashing, end to end with the real programs: sealsim with the Mega 2560's own bootloader and an
-// erased application section on a pty, the project's `flash` target (avrdude -c wiring -p m2560,
-// the firmware build's own command) writing and verifying sealfw.hex through it, and the chip
-// then running that image. The flash target's port is the --link path this test gives sealsim
-// (SEALFW_FLASH_PORT, set when the image's build was configured).
+// Flashing, end to end with the real programs: sealsim with the Mega 2560's own bootloader on a
+// pty, the project's `flash` target (avrdude -c wiring -p m2560, the firmware build's own
+// command) writing and verifying sealfw.hex through it, the chip then running that image, and
+// sealsend connecting to it, homing and running a job. On an erased board, and on one holding an
+// older build whose saved settings must survive the flash. The flash target's port is the --link
+// path these tests give sealsim (SEALFW_FLASH_PORT, set when the image's build was configured).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -11,59 +12,106 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <vector>
 
-#include "process.h"
+#include "sealsend_harness.h"
 
 namespace autoseal::hil {
 namespace {
 
 using namespace std::chrono_literals;
-using sender::testing::Child;
+using namespace autoseal::sender::testing;
 
-std::string temp_path(const std::string& name) {
-  return std::string(::testing::TempDir()) + "/flash_hil_" + std::to_string(getpid()) + "_" + name;
-}
+const std::string kPort = SEALFW_FLASH_PORT;
+const std::string kImage = SEALFW_ELF;
+const std::string kOlder = SEALFW_OLDER_ELF;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-bool wait_for_link(Child& sim, const std::string& link) {
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (std::filesystem::is_symlink(link)) return true;
-    if (!sim.running()) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return false;
-}
-
-TEST(HilFlash, TheFlashTargetWritesAndVerifiesTheImageOnAnErasedBoard) {
-  const std::string port = SEALFW_FLASH_PORT;
-  std::filesystem::remove(port);
-  Child sim({SEALSIM_PATH, "--bootloader", MEGA2560_BOOTLOADER, "--image", SEALFW_ELF, "--link",
-             port, "--eeprom", "none", "--speed", "2"},
-            temp_path("sim.out"), temp_path("sim.err"));
-  ASSERT_TRUE(wait_for_link(sim, port)) << sim.errors();
-  // The project's command, as a user runs it (cmake --build --preset firmware --target flash).
+// `cmake --build IMAGE_DIR --target flash`, as a user runs the firmware preset's.
+struct Flashed {
+  std::optional<int> code;
+  std::string said;
+};
+Flashed run_flash_target(const TempDir& dir) {
   Child flash({CMAKE_COMMAND_PATH, "--build", SEALFW_IMAGE_DIR, "--target", "flash"},
-              temp_path("flash.out"), temp_path("flash.err"));
-  const std::optional<int> flashed = flash.wait(240s);
-  const std::string said = flash.output() + flash.errors();
-  // The bootloader waits 100 ms after avrdude leaves programming mode, then starts the image;
-  // simavr runs slower than real time on a busy machine: give it 3 s of wall time.
-  std::this_thread::sleep_for(3s);
-  sim.signal(SIGTERM);
-  const std::optional<int> sim_code = sim.wait(20s);
-  const std::string stats = sim.output();
-  ASSERT_EQ(flashed, 0) << said << "\n" << stats;
-  EXPECT_TRUE(contains(said, "bytes of flash written")) << said;
-  EXPECT_TRUE(contains(said, "bytes of flash verified")) << said;
-  EXPECT_EQ(sim_code, 0) << sim.errors();
+              dir.file("flash.out"), dir.file("flash.err"));
+  Flashed f;
+  f.code = flash.wait(240s);
+  f.said = flash.output() + flash.errors();
+  return f;
+}
+
+// The firmware version of the controller's HELLO in sealsend's --json events.
+std::string firmware_of(const std::string& out) {
+  for (const auto& e : json_lines(out)) {
+    if (e.is_object() && e.value("event", "") == "hello") return e.value("firmware", "");
+  }
+  return "";
+}
+
+std::optional<int64_t> setting_of(const std::string& out, const std::string& name, std::string* origin) {
+  for (const auto& e : json_lines(out)) {
+    if (!e.is_object() || e.value("event", "") != "settings") continue;
+    *origin = e.value("origin", "");
+    for (const auto& s : e["settings"]) {
+      if (s.value("name", "") == name) return s.value("value", int64_t{0});
+    }
+  }
+  return std::nullopt;
+}
+
+// sealsim as a Mega with its bootloader, served at the flash target's port.
+std::vector<std::string> board_args(const TempDir& dir, std::vector<std::string> more) {
+  std::filesystem::remove(kPort);
+  std::vector<std::string> args = {"--bootloader", MEGA2560_BOOTLOADER, "--image", kImage,
+                                   "--link", kPort, "--trace", dir.file("trace.csv"),
+                                   "--power-up", "20,20"};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+TEST(HilFlash, AnErasedBoardFlashedByTheFlashTargetRunsAJobExactlyOnce) {
+  TempDir dir("flash_hil");
+  Sealsim sim(dir, board_args(dir, {}));
+  const Flashed flashed = run_flash_target(dir);
+  ASSERT_EQ(flashed.code, 0) << flashed.said << "\n" << sim.stop();
+  EXPECT_TRUE(contains(flashed.said, "bytes of flash written")) << flashed.said;
+  EXPECT_TRUE(contains(flashed.said, "bytes of flash verified")) << flashed.said;
+  // avrdude closed the port with HUPCL set, so sealsend's open resets the board into its
+  // bootloader: sealsend waits it out in silence, and the image it starts says HELLO.
+  const auto codes = write_codes(dir.file("job.txt"), 40, 3);
+  const SendResult r = run_sealsend(dir, {"--port", kPort, "--json", "--home", dir.file("job.txt")}, 180s);
+  const std::string stats = sim.stop();
+  ASSERT_EQ(r.code, 0) << r.err << "\n" << stats;
+  EXPECT_EQ(firmware_of(r.out), SEALFW_VERSION) << r.out;
+  EXPECT_EQ(summary_of(r.out).value("done_index", 0u), codes.size());
   EXPECT_TRUE(contains(stats, "resets by a sign-on: 1 ")) << stats;
-  // avrdude left the bootloader, which started what it had written: the image sealsim knows.
-  EXPECT_TRUE(contains(stats, std::string("image in flash:      ") + SEALFW_ELF)) << stats;
+  EXPECT_TRUE(contains(stats, "image in flash:      " + kImage)) << stats;
   EXPECT_TRUE(contains(stats, "drive at exit:       x 0, y 0")) << stats;
+  expect_each_index_once(read_trace(dir.file("trace.csv")), codes);
+}
+
+TEST(HilFlash, FlashingOverAnOlderImageKeepsTheSavedSettingsAndBootsTheNewVersion) {
+  TempDir dir("flash_hil");
+  Sealsim sim(dir, board_args(dir, {"--firmware", kOlder, "--image", kOlder, "--eeprom",
+                                    dir.file("board.eeprom")}));
+  const SendResult set = run_sealsend(dir, {"config", "set", "travel_x_mm", "480", "--port", kPort}, 60s);
+  ASSERT_EQ(set.code, 0) << set.err;
+  const SendResult before = run_sealsend(dir, {"where", "--port", kPort, "--json"}, 60s);
+  ASSERT_EQ(before.code, 0) << before.err;
+  EXPECT_EQ(firmware_of(before.out), SEALFW_OLDER_VERSION) << before.out;
+
+  const Flashed flashed = run_flash_target(dir);
+  ASSERT_EQ(flashed.code, 0) << flashed.said << "\n" << sim.stop();
+  EXPECT_TRUE(contains(flashed.said, "bytes of flash verified")) << flashed.said;
+
+  const SendResult after = run_sealsend(dir, {"config", "--port", kPort, "--json"}, 60s);
+  const std::string stats = sim.stop();
+  ASSERT_EQ(after.code, 0) << after.err << "\n" << stats;
+  EXPECT_EQ(firmware_of(after.out), SEALFW_VERSION) << after.out;
+  std::string origin;
+  EXPECT_EQ(setting_of(after.out, "travel_x_mm", &origin), 480) << after.out;
+  EXPECT_EQ(origin, "stored in EEPROM") << "the EEPROM's settings, as saved before the flash";
+  EXPECT_TRUE(contains(stats, "image in flash:      " + kImage)) << stats;
 }
 
 }  // namespace

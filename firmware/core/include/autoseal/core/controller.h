@@ -25,9 +25,14 @@
 namespace autoseal {
 namespace core {
 
-constexpr uint8_t kFirmwareMajor = 0;
-constexpr uint8_t kFirmwareMinor = 2;
-constexpr uint8_t kFirmwarePatch = 0;
+// The firmware's version, reported in HELLO: firmware/core/CMakeLists.txt's
+// AUTOSEAL_FIRMWARE_VERSION, range-checked there.
+#if !defined(AUTOSEAL_FIRMWARE_MAJOR) || !defined(AUTOSEAL_FIRMWARE_MINOR) || !defined(AUTOSEAL_FIRMWARE_PATCH)
+#error "AUTOSEAL_FIRMWARE_MAJOR/MINOR/PATCH come from firmware/core/CMakeLists.txt"
+#endif
+constexpr uint8_t kFirmwareMajor = AUTOSEAL_FIRMWARE_MAJOR;
+constexpr uint8_t kFirmwareMinor = AUTOSEAL_FIRMWARE_MINOR;
+constexpr uint8_t kFirmwarePatch = AUTOSEAL_FIRMWARE_PATCH;
 
 // One executed code, as the simulator's trace records it. Machine coordinates.
 struct CodeDone {
