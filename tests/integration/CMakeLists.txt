@@ -48,3 +48,10 @@ target_compile_definitions(sealsim_settings_tests PRIVATE SEALSIM_PATH="$<TARGET
 add_dependencies(sealsim_settings_tests sealsim)
 autoseal_warnings(sealsim_settings_tests)
 gtest_discover_tests(sealsim_settings_tests PROPERTIES TIMEOUT 120 LABELS integration)
+
+# sealsim --bootloader's reset by avrdude's sign-on, alone (its source built in).
+add_executable(sign_on_reset_tests sign_on_reset_test.cpp ${PROJECT_SOURCE_DIR}/sim/src/sealsim/sign_on_reset.cpp)
+target_include_directories(sign_on_reset_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src/sealsim)
+target_link_libraries(sign_on_reset_tests PRIVATE GTest::gtest_main)
+autoseal_warnings(sign_on_reset_tests)
+gtest_discover_tests(sign_on_reset_tests LABELS integration)
