@@ -7,7 +7,9 @@
 add_library(autoseal_sender STATIC
   src/code_stream.cpp
   src/command_channel.cpp
+  src/connect_wait.cpp
   src/exit_code.cpp
+  src/foreign_firmware.cpp
   src/handshake.cpp
   src/link.cpp
   src/machine_frame.cpp

@@ -69,6 +69,18 @@ std::vector<std::string> board_args(const TempDir& dir, std::vector<std::string>
   return args;
 }
 
+TEST(HilFlash, AnErasedBoardIsToldFromASilentPortByItsBootloadersAnswer) {
+  TempDir dir("flash_hil");
+  Sealsim sim(dir, board_args(dir, {}));
+  const SendResult r = run_sealsend(dir, {"where", "--port", kPort}, 30s);
+  const std::string stats = sim.stop();
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_TRUE(contains(r.err, "not the autoseal controller: an STK500v2 bootloader (it answered a "
+                              "sign-on")) << r.err << "\n" << stats;
+  EXPECT_TRUE(contains(r.err, "--target flash")) << r.err;
+  EXPECT_TRUE(contains(stats, "image in flash:      none")) << stats;
+}
+
 TEST(HilFlash, AnErasedBoardFlashedByTheFlashTargetRunsAJobExactlyOnce) {
   TempDir dir("flash_hil");
   Sealsim sim(dir, board_args(dir, {}));

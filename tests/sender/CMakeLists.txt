@@ -4,6 +4,7 @@
 add_executable(sender_unit_tests
   code_stream_test.cpp
   command_channel_test.cpp
+  foreign_firmware_test.cpp
   handshake_test.cpp
   machine_frame_test.cpp
   machine_session_test.cpp

@@ -54,8 +54,9 @@ TEST(MachineSession, ConnectsWithHelloAndStatusThenIsIdle) {
 TEST(MachineSession, NoHelloIsAPortErrorAfterConnectProbes) {
   MachineBench b;
   b.session.begin(at_ms(0));
-  for (int64_t ms = 0; ms <= 3000 && !b.session.finished(); ms += 10) b.session.service(at_ms(ms));
+  for (int64_t ms = 0; ms <= 3400 && !b.session.finished(); ms += 10) b.session.service(at_ms(ms));
   ASSERT_TRUE(b.session.finished());
+  EXPECT_EQ(b.wire.raw.size(), 1u) << "the bootloader question, once, before giving up";
   EXPECT_EQ(b.session.outcome().code, ExitCode::kPortError);
   EXPECT_GE(b.wire.count(MessageType::kConnect), 4u);
   EXPECT_TRUE(contains(b.session.outcome().message, "no controller answered"));

@@ -27,12 +27,14 @@ struct WrittenFrame {
   std::vector<uint8_t> body;
 };
 
-// Decodes what the part wrote, frame by frame; counts the lone delimiters (flushes) too.
+// Decodes what the part wrote, frame by frame; counts the lone delimiters (flushes) and keeps the
+// writes that are not frames (raw: the bootloader question) too.
 class WireLog : public LinkWriter {
  public:
   void write(std::span<const uint8_t> bytes) override {
     ++writes;
     if (bytes.size() == 1 && bytes[0] == kFrameDelimiter) ++flushes;
+    if (!bytes.empty() && bytes[0] != kFrameDelimiter) raw.emplace_back(bytes.begin(), bytes.end());
     for (const uint8_t b : bytes) {
       if (decoder_.push(b) == FrameStatus::kFrame) {
         frames.push_back({static_cast<MessageType>(decoder_.type()), decoder_.seq(),
@@ -72,6 +74,7 @@ class WireLog : public LinkWriter {
   std::vector<WrittenFrame> frames;
   int writes = 0;
   int flushes = 0;
+  std::vector<std::vector<uint8_t>> raw;
 
  private:
   FrameDecoder decoder_;

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "foreign_board.h"
 #include "sealsend_harness.h"
 
 namespace autoseal::sender::testing {
@@ -139,6 +140,30 @@ TEST(SealsendCli, APortWhereNothingAnswersIsExit3AfterTheConnectTimeout) {
   EXPECT_TRUE(contains(r.err, "no controller answered")) << r.err;
   EXPECT_GE(r.seconds, 2.9);
   EXPECT_LT(r.seconds, 6.0);
+}
+
+TEST(SealsendCli, ABoardRunningGrblIsNamedWithHowToFlashAutoseal) {
+  TempDir dir;
+  write_codes(dir.file("c.txt"), 10, 1);
+  ForeignBoard grbl(ForeignBoard::Plays::kGrbl);
+  ASSERT_FALSE(grbl.port().empty());
+  const SendResult r = run_sealsend(dir, {"--port", grbl.port(), dir.file("c.txt")}, seconds(15));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_TRUE(grbl.answered());
+  EXPECT_TRUE(contains(r.err, "not the autoseal controller: GRBL (\"Grbl 1.1h ['$' for help]\")")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--target flash")) << r.err;
+  EXPECT_FALSE(contains(r.err, "no controller answered")) << r.err;
+}
+
+TEST(SealsendCli, ABootloaderAnsweringTheQuestionIsNamedWithHowToFlashAutoseal) {
+  TempDir dir;
+  ForeignBoard bootloader(ForeignBoard::Plays::kStk500v2Bootloader);
+  ASSERT_FALSE(bootloader.port().empty());
+  const SendResult r = run_sealsend(dir, {"where", "--port", bootloader.port()}, seconds(15));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_TRUE(bootloader.answered()) << "sealsend asked with an STK500v2 sign-on";
+  EXPECT_TRUE(contains(r.err, "not the autoseal controller: an STK500v2 bootloader")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--target flash")) << r.err;
 }
 
 // --- against sealsim ----------------------------------------------------------------------------

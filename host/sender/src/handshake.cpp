@@ -51,29 +51,24 @@ Handshake::Handshake(const Job& job, const SessionOptions& options, Phase& phase
 
 void Handshake::begin(TimePoint now) {
   phase_ = Phase::kConnecting;
-  connect_deadline_ = now + options_.timing.connect_timeout;
-  next_probe_ = now + options_.timing.connect_probe_after;
+  wait_.begin(now, options_.timing.connect_probe_after, options_.timing.connect_probe_interval,
+              options_.timing.connect_timeout);
 }
 
 HandshakeStep Handshake::service(TimePoint now) {
   if (phase_ != Phase::kConnecting) return {};
-  if (now >= connect_deadline_) {
-    return ended(ExitCode::kPortError,
-                 format("no controller answered: no HELLO within %.1f s of opening the port, "
-                        "CONNECT included. Is the controller powered and flashed, is this its port, "
-                        "is the baud rate right (--baud)?",
-                        seconds_of(options_.timing.connect_timeout)));
-  }
-  if (now >= next_probe_) {
-    link_.send(ConnectMsg{}, now);
-    next_probe_ = now + options_.timing.connect_probe_interval;
+  switch (wait_.service(now)) {
+    case ConnectWait::Due::kGiveUp: return ended(ExitCode::kPortError, wait_.give_up_message());
+    case ConnectWait::Due::kConnect: link_.send(ConnectMsg{}, now); break;
+    case ConnectWait::Due::kBootloaderQuestion: link_.write_raw(bootloader_question(), now); break;
+    case ConnectWait::Due::kNothing: break;
   }
   return {};
 }
 
 TimePoint Handshake::next_deadline() const {
   if (phase_ != Phase::kConnecting) return TimePoint::max();
-  return std::min(connect_deadline_, next_probe_);
+  return wait_.next_deadline();
 }
 
 HandshakeStep Handshake::on_hello(const HelloMsg& hello, TimePoint now) {

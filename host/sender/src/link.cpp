@@ -6,6 +6,12 @@
 
 namespace autoseal::sender {
 
+void Link::write_raw(std::span<const uint8_t> bytes, TimePoint now) {
+  writer_.write(bytes);
+  stats_.tx_bytes += bytes.size();
+  last_tx_ = now;
+}
+
 void Link::write_frame(std::span<const uint8_t> frame, uint8_t type, uint8_t seq, TimePoint now) {
   // A leading delimiter ends whatever line noise the controller's decoder holds, so a garbage
   // burst on an idle line costs nothing instead of the frame after it (docs/protocol.md, "Host

@@ -180,8 +180,8 @@ bool MachineSession::idle() const {
 void MachineSession::begin(TimePoint now) {
   if (phase_ != MachinePhase::kNotStarted) return;
   phase_ = MachinePhase::kConnecting;
-  connect_deadline_ = now + options_.timing.connect_timeout;
-  next_probe_ = now + options_.timing.connect_probe_after;
+  wait_.begin(now, options_.timing.connect_probe_after, options_.timing.connect_probe_interval,
+              options_.timing.connect_timeout);
 }
 
 void MachineSession::enqueue(const MachineOp& op, TimePoint now) {
@@ -257,17 +257,11 @@ void MachineSession::on_port_failed(const std::string& reason, TimePoint /*now*/
 void MachineSession::service(TimePoint now) {
   if (phase_ == MachinePhase::kNotStarted || phase_ == MachinePhase::kFinished) return;
   if (phase_ == MachinePhase::kConnecting) {
-    if (now >= connect_deadline_) {
-      finish(ExitCode::kPortError,
-             format("no controller answered: no HELLO within %.1f s of opening the port, CONNECT "
-                    "included. Is the controller powered and flashed, is this its port, is the "
-                    "baud rate right (--baud)?",
-                    seconds_of(options_.timing.connect_timeout)));
-      return;
-    }
-    if (now >= next_probe_) {
-      link_.send(ConnectMsg{}, now);
-      next_probe_ = now + options_.timing.connect_probe_interval;
+    switch (wait_.service(now)) {
+      case ConnectWait::Due::kGiveUp: finish(ExitCode::kPortError, wait_.give_up_message()); return;
+      case ConnectWait::Due::kConnect: link_.send(ConnectMsg{}, now); break;
+      case ConnectWait::Due::kBootloaderQuestion: link_.write_raw(bootloader_question(), now); break;
+      case ConnectWait::Due::kNothing: break;
     }
     return;
   }
@@ -328,7 +322,7 @@ TimePoint MachineSession::next_deadline() const {
     case MachinePhase::kFinished:
       return TimePoint::max();
     case MachinePhase::kConnecting:
-      return std::min(connect_deadline_, next_probe_);
+      return wait_.next_deadline();
     default:
       break;
   }
@@ -612,6 +606,7 @@ void MachineSession::refuse(const NakMsg& nak, MessageType type, TimePoint now) 
 // --- receiving ----------------------------------------------------------------------------------
 
 void MachineSession::on_bytes(std::span<const uint8_t> bytes, TimePoint now) {
+  if (phase_ == MachinePhase::kConnecting) wait_.feed(bytes);
   for (const uint8_t byte : bytes) {
     ++stats_.rx_bytes;
     if (phase_ == MachinePhase::kNotStarted || phase_ == MachinePhase::kFinished) continue;

@@ -53,6 +53,7 @@ StreamSession::StreamSession(const Job& job, const SessionOptions& options, Link
 }
 
 void StreamSession::on_bytes(std::span<const uint8_t> bytes, TimePoint now) {
+  if (phase_ == Phase::kConnecting) handshake_.on_raw_bytes(bytes);
   for (const uint8_t byte : bytes) {
     ++stats_.rx_bytes;
     if (phase_ == Phase::kNotStarted || phase_ == Phase::kFinished) continue;

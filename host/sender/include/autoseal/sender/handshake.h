@@ -14,6 +14,7 @@
 
 #include "autoseal/messages.h"
 #include "autoseal/sender/command_channel.h"
+#include "autoseal/sender/connect_wait.h"
 #include "autoseal/sender/link.h"
 #include "autoseal/sender/session_types.h"
 #include "autoseal/sender/verdict.h"
@@ -48,6 +49,8 @@ class Handshake {
   HandshakeStep service(TimePoint now);
   // While connecting: the next probe or the connect timeout.
   TimePoint next_deadline() const;
+  // The bytes received while connecting (what answered, if not the controller).
+  void on_raw_bytes(std::span<const uint8_t> bytes) { wait_.feed(bytes); }
 
   // A HELLO of a new session before START went out.
   HandshakeStep on_hello(const HelloMsg& hello, TimePoint now);
@@ -88,8 +91,7 @@ class Handshake {
   bool clear_fault_;  // CLEAR_FAULT still allowed (once)
   std::optional<HelloMsg> hello_;
   uint32_t session_id_ = 0;
-  TimePoint connect_deadline_{};
-  TimePoint next_probe_{};
+  ConnectWait wait_;
   bool start_sent_ = false;
   int start_refusals_ = 0;
 };

@@ -42,6 +42,9 @@ class Link {
       : writer_(writer), observer_(observer), stats_(stats), next_seq_(first_seq) {}
 
 
+  // Bytes that are not of the protocol (ConnectWait's bootloader question), written as they are.
+  void write_raw(std::span<const uint8_t> bytes, TimePoint now);
+
   // Encodes, numbers and writes one message; returns its seq. With `keep`, the frame's bytes
   // (without the leading delimiter) are copied there for a later resend().
   template <typename Message>

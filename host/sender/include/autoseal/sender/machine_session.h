@@ -26,6 +26,7 @@
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
 #include "autoseal/sender/command_channel.h"
+#include "autoseal/sender/connect_wait.h"
 #include "autoseal/sender/link.h"
 #include "autoseal/sender/machine_frame.h"
 #include "autoseal/sender/rtt_estimator.h"
@@ -183,8 +184,7 @@ class MachineSession {
   std::optional<HelloMsg> hello_;
   std::optional<StatusMsg> last_status_;
   std::vector<std::optional<int32_t>> settings_;
-  TimePoint connect_deadline_{};
-  TimePoint next_probe_{};
+  ConnectWait wait_;
   bool clear_fault_ = false;
 
   std::deque<MachineOp> queue_;
