@@ -102,7 +102,7 @@ TEST(HilFlash, AnErasedBoardFlashedByTheFlashTargetRunsAJobExactlyOnce) {
   expect_each_index_once(read_trace(dir.file("trace.csv")), codes);
 }
 
-TEST(HilFlash, FlashingOverAnOlderImageKeepsTheSavedSettingsAndBootsTheNewVersion) {
+TEST(HilFlash, FlashingOverAnOlderImageKeepsTheSavedSettingsAndTheNewVersionRunsAJob) {
   TempDir dir("flash_hil");
   Sealsim sim(dir, board_args(dir, {"--firmware", kOlder, "--image", kOlder, "--eeprom",
                                     dir.file("board.eeprom")}));
@@ -117,12 +117,18 @@ TEST(HilFlash, FlashingOverAnOlderImageKeepsTheSavedSettingsAndBootsTheNewVersio
   EXPECT_TRUE(contains(flashed.said, "bytes of flash verified")) << flashed.said;
 
   const SendResult after = run_sealsend(dir, {"config", "--port", kPort, "--json"}, 60s);
-  const std::string stats = sim.stop();
-  ASSERT_EQ(after.code, 0) << after.err << "\n" << stats;
+  ASSERT_EQ(after.code, 0) << after.err;
   EXPECT_EQ(firmware_of(after.out), SEALFW_VERSION) << after.out;
   std::string origin;
   EXPECT_EQ(setting_of(after.out, "travel_x_mm", &origin), 480) << after.out;
   EXPECT_EQ(origin, "stored in EEPROM") << "the EEPROM's settings, as saved before the flash";
+  // And the new image runs a job, homed first, each code once.
+  const auto codes = write_codes(dir.file("job.txt"), 40, 5);
+  const SendResult job = run_sealsend(dir, {"--port", kPort, "--json", "--home", dir.file("job.txt")}, 180s);
+  const std::string stats = sim.stop();
+  ASSERT_EQ(job.code, 0) << job.err << "\n" << stats;
+  EXPECT_EQ(summary_of(job.out).value("done_index", 0u), codes.size());
+  expect_each_index_once(read_trace(dir.file("trace.csv")), codes);
   EXPECT_TRUE(contains(stats, "image in flash:      " + kImage)) << stats;
 }
 

@@ -223,17 +223,24 @@ void AvrMachine::select_image(const ImageSymbols* image) {
   heap_start_ = image ? image->heap_start : 0;
 }
 
-void AvrMachine::on_application_start() {
-  // The bootloader jumped to 0: which image is it? Known by its program bytes in flash.
-  const ImageSymbols* found = nullptr;
+const ImageSymbols* AvrMachine::image_in_flash() const {
   for (const ImageSymbols& image : images_) {
     if (image.program.size() <= atmega2560::kBootSectionStart &&
         std::memcmp(avr_->flash, image.program.data(), image.program.size()) == 0) {
-      found = &image;
-      break;
+      return &image;
     }
   }
-  select_image(found);
+  return nullptr;
+}
+
+bool AvrMachine::application_erased() const {
+  const uint32_t end = bootloader_ ? atmega2560::kBootSectionStart : avr_->flashend + 1;
+  return std::all_of(avr_->flash, avr_->flash + end, [](uint8_t b) { return b == 0xFF; });
+}
+
+void AvrMachine::on_application_start() {
+  // The bootloader jumped to 0: which image is it? Known by its program bytes in flash.
+  select_image(image_in_flash());
   if (running_ != nullptr) {
     avr_->data[probe_address_ + pins::kProbeMagic] = 0;
     avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;

@@ -19,11 +19,13 @@ class FirmwareMachine final : public Machine {
   }
 
   std::string description() const override {
-    std::string on_board = board_.firmware_elf;
-    if (!board_.bootloader_hex.empty()) {
-      on_board = board_.bootloader_hex + (on_board.empty() ? " (flash erased)" : " and " + on_board);
-    }
-    return on_board + " in simavr (ATmega2560, 16 MHz)";
+    if (!m_.has_bootloader()) return board_.firmware_elf + " in simavr (ATmega2560, 16 MHz)";
+    // What the flash holds now: avrdude may have written it since the start.
+    const ImageSymbols* image = m_.image_in_flash();
+    const std::string app = image != nullptr     ? image->elf
+                            : m_.application_erased() ? "an erased application section"
+                                                      : "an image not among --firmware/--image";
+    return board_.bootloader_hex + " and " + app + " in simavr (ATmega2560, 16 MHz)";
   }
   void step() override { m_.step(); }
   void reset(ResetCause cause) override {
@@ -64,10 +66,12 @@ class FirmwareMachine final : public Machine {
     std::snprintf(line[2], sizeof line[2], "MCU boots:           %u (watchdog resets included)",
                   m_.boots());
     if (!m_.has_bootloader()) return {line[0], line[1], line[2]};
-    const ImageSymbols* image = m_.image();
-    std::snprintf(line[3], sizeof line[3], "image in flash:      %s",
+    const ImageSymbols* image = m_.image_in_flash();
+    std::snprintf(line[3], sizeof line[3], "image in flash:      %s%s",
                   image != nullptr ? image->elf.c_str()
-                                   : "none of --firmware/--image (its probe is not read)");
+                  : m_.application_erased() ? "none (erased)"
+                                            : "none of --firmware/--image (its probe is not read)",
+                  image != nullptr && m_.image() == nullptr ? " (not running: the bootloader is)" : "");
     return {line[0], line[1], line[2], line[3]};
   }
 

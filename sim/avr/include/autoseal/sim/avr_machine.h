@@ -122,6 +122,10 @@ class AvrMachine {
   // The known image the flash holds as it runs now (nullptr: none, or the bootloader is running
   // and the application has not started yet).
   const ImageSymbols* image() const { return running_; }
+  // The known image whose program the flash holds now, running or not (nullptr: none of them).
+  const ImageSymbols* image_in_flash() const;
+  // The application section holds nothing but erased (0xFF) bytes.
+  bool application_erased() const;
   bool has_bootloader() const { return bootloader_; }
   // The flash from address 0 up to the boot section: what a programmer wrote there.
   std::vector<uint8_t> application_flash() const;
