@@ -20,15 +20,18 @@ set(SEALFW_IMAGE_DIR ${CMAKE_BINARY_DIR}/firmware-image)
 set(SEALFW_ELF ${SEALFW_IMAGE_DIR}/sealfw.elf)
 # Where flash_hil_test's sealsim puts its pty (--link): the image build's `flash` target port.
 set(SEALFW_FLASH_PORT ${CMAKE_BINARY_DIR}/flash-test-port)
-ExternalProject_Add(sealfw_image
-  SOURCE_DIR ${PROJECT_SOURCE_DIR}
-  BINARY_DIR ${SEALFW_IMAGE_DIR}
-  CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-gcc.cmake
-             -DCMAKE_BUILD_TYPE=MinSizeRel -DAUTOSEAL_WERROR=${AUTOSEAL_WERROR}
-             -DAVRDUDE_PORT=${SEALFW_FLASH_PORT}
-  BUILD_ALWAYS ON
-  INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${SEALFW_ELF})
+# An image built as the firmware preset builds it, in DIR, with more cache settings after DIR.
+function(add_sealfw_image target dir)
+  ExternalProject_Add(${target}
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${dir}
+    CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-gcc.cmake
+               -DCMAKE_BUILD_TYPE=MinSizeRel -DAUTOSEAL_WERROR=${AUTOSEAL_WERROR} ${ARGN}
+    BUILD_ALWAYS ON
+    INSTALL_COMMAND ""
+    BUILD_BYPRODUCTS ${dir}/sealfw.elf)
+endfunction()
+add_sealfw_image(sealfw_image ${SEALFW_IMAGE_DIR} -DAVRDUDE_PORT=${SEALFW_FLASH_PORT})
 
 
 add_executable(hil_tests avr_machine_test.cpp firmware_hil_test.cpp board_hil_test.cpp
@@ -55,15 +58,8 @@ gtest_discover_tests(hil_bootloader_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOU
 # older build (another version in HELLO) for the board to hold before the flash.
 set(SEALFW_OLDER_VERSION 0.1.9)
 set(SEALFW_OLDER_ELF ${CMAKE_BINARY_DIR}/firmware-image-older/sealfw.elf)
-ExternalProject_Add(sealfw_image_older
-  SOURCE_DIR ${PROJECT_SOURCE_DIR}
-  BINARY_DIR ${CMAKE_BINARY_DIR}/firmware-image-older
-  CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-gcc.cmake
-             -DCMAKE_BUILD_TYPE=MinSizeRel -DAUTOSEAL_WERROR=${AUTOSEAL_WERROR}
-             -DAUTOSEAL_FIRMWARE_VERSION=${SEALFW_OLDER_VERSION}
-  BUILD_ALWAYS ON
-  INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${SEALFW_OLDER_ELF})
+add_sealfw_image(sealfw_image_older ${CMAKE_BINARY_DIR}/firmware-image-older
+  -DAUTOSEAL_FIRMWARE_VERSION=${SEALFW_OLDER_VERSION})
 if(TARGET sealsim AND TARGET sealsend)
   find_package(nlohmann_json REQUIRED)
   find_program(AVRDUDE_PROGRAM avrdude REQUIRED)
