@@ -274,6 +274,11 @@ int run(Options opt) {
     }
   };
   ControllerState previous = machine->view().state;
+  // The board just reset (an open, avrdude's sign-on, an injected reset): no job is being traced.
+  const auto rebooted = [&] {
+    contour.stop();
+    previous = machine->view().state;
+  };
   bool in_travel_move = false;
   const auto wall_start = Clock::now();
   sim::Pacer pacer(opt.speed, wall_start);
@@ -284,13 +289,9 @@ int run(Options opt) {
     if (link.reset_on_open()) {
       // Before the host's first bytes, which then reach the rebooted controller.
       machine->reset(ResetCause::kExternal);
-      contour.stop();
-      previous = machine->view().state;
+      rebooted();
     }
-    if (link.to_controller(*machine, wall_dt, !finishing_since)) {  // avrdude's sign-on
-      contour.stop();
-      previous = machine->view().state;
-    }
+    if (link.to_controller(*machine, wall_dt, !finishing_since)) rebooted();  // avrdude's sign-on
     machine->step();
     eeprom.poll(*machine);
     link.to_host(*machine, wall_dt, !finishing_since);
@@ -342,10 +343,7 @@ int run(Options opt) {
     if (finishing_since) {
       if (link.host_closed() || now - *finishing_since >= std::chrono::seconds(5)) finished = true;
     }
-    if (schedule.inject_due(*machine)) {
-      contour.stop();
-      previous = machine->view().state;
-    }
+    if (schedule.inject_due(*machine)) rebooted();
     pacer.wait_until_due(machine->elapsed_ms(), link.fd());
   }
   stats.finish();

@@ -31,6 +31,16 @@ ConnectWait::Due ConnectWait::service(TimePoint now) {
   return Due::kNothing;
 }
 
+bool ConnectWait::serve(TimePoint now, Link& link) {
+  switch (service(now)) {
+    case Due::kGiveUp: return true;
+    case Due::kConnect: link.send(ConnectMsg{}, now); break;
+    case Due::kBootloaderQuestion: link.write_raw(bootloader_question(), now); break;
+    case Due::kNothing: break;
+  }
+  return false;
+}
+
 TimePoint ConnectWait::next_deadline() const { return std::min(deadline_, next_probe_); }
 
 std::string ConnectWait::give_up_message() const {

@@ -57,12 +57,7 @@ void Handshake::begin(TimePoint now) {
 
 HandshakeStep Handshake::service(TimePoint now) {
   if (phase_ != Phase::kConnecting) return {};
-  switch (wait_.service(now)) {
-    case ConnectWait::Due::kGiveUp: return ended(ExitCode::kPortError, wait_.give_up_message());
-    case ConnectWait::Due::kConnect: link_.send(ConnectMsg{}, now); break;
-    case ConnectWait::Due::kBootloaderQuestion: link_.write_raw(bootloader_question(), now); break;
-    case ConnectWait::Due::kNothing: break;
-  }
+  if (wait_.serve(now, link_)) return ended(ExitCode::kPortError, wait_.give_up_message());
   return {};
 }
 

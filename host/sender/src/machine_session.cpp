@@ -257,12 +257,7 @@ void MachineSession::on_port_failed(const std::string& reason, TimePoint /*now*/
 void MachineSession::service(TimePoint now) {
   if (phase_ == MachinePhase::kNotStarted || phase_ == MachinePhase::kFinished) return;
   if (phase_ == MachinePhase::kConnecting) {
-    switch (wait_.service(now)) {
-      case ConnectWait::Due::kGiveUp: finish(ExitCode::kPortError, wait_.give_up_message()); return;
-      case ConnectWait::Due::kConnect: link_.send(ConnectMsg{}, now); break;
-      case ConnectWait::Due::kBootloaderQuestion: link_.write_raw(bootloader_question(), now); break;
-      case ConnectWait::Due::kNothing: break;
-    }
+    if (wait_.serve(now, link_)) finish(ExitCode::kPortError, wait_.give_up_message());
     return;
   }
   if (commands_.service(now) == CommandChannel::Due::kGaveUp) {

@@ -71,7 +71,11 @@ void free_elf(elf_firmware_t* firmware) {
 
 }  // namespace
 
-ImageSymbols read_image_symbols(const std::string& elf_path) {
+namespace {
+
+// read_image_symbols(), and with `loaded` the ELF as simavr read it, for avr_load_firmware (the
+// caller frees it); without, it is freed here.
+ImageSymbols image_symbols(const std::string& elf_path, elf_firmware_t* loaded) {
   ImageSymbols image;
   image.elf = elf_path;
   bool found = false;
@@ -97,9 +101,17 @@ ImageSymbols read_image_symbols(const std::string& elf_path) {
     throw std::runtime_error(elf_path + ": its program does not start at address 0");
   }
   image.program.assign(firmware.flash, firmware.flash + firmware.flashsize);
-  free_elf(&firmware);
+  if (loaded != nullptr) {
+    *loaded = firmware;
+  } else {
+    free_elf(&firmware);
+  }
   return image;
 }
+
+}  // namespace
+
+ImageSymbols read_image_symbols(const std::string& elf_path) { return image_symbols(elf_path, nullptr); }
 
 AvrMachine::AvrMachine(const std::string& elf_path, const PlantParams& plant, uint32_t baud)
     : AvrMachine(AvrBoard{elf_path, "", {}}, plant, baud) {}
@@ -112,13 +124,13 @@ AvrMachine::AvrMachine(const AvrBoard& board, const PlantParams& plant, uint32_t
   if (board.firmware_elf.empty() && board.bootloader_hex.empty()) {
     throw std::invalid_argument("a board with neither an image nor a bootloader");
   }
-  if (!board.firmware_elf.empty()) images_.push_back(read_image_symbols(board.firmware_elf));
   for (const std::string& elf : board.known_images) {
     if (elf != board.firmware_elf) images_.push_back(read_image_symbols(elf));
   }
-  elf_firmware_t& firmware = irqs_->firmware;
-  if (!board.firmware_elf.empty() && !read_elf(board.firmware_elf, &firmware)) {
-    throw std::runtime_error(board.firmware_elf + ": simavr cannot load it");
+  // The power-up image last, first in images_: read once, for its symbols and for simavr.
+  elf_firmware_t& firmware = irqs_->firmware;  // freed by the destructor
+  if (!board.firmware_elf.empty()) {
+    images_.insert(images_.begin(), image_symbols(board.firmware_elf, &firmware));
   }
   avr_ = avr_make_mcu_by_name("atmega2560");
   if (avr_ == nullptr) throw std::runtime_error("simavr has no atmega2560 core");
@@ -210,9 +222,12 @@ void AvrMachine::load_bootloader(const std::string& hex_path) {
   bootloader_ = true;
 }
 
+uint32_t AvrMachine::application_end() const {
+  return bootloader_ ? atmega2560::kBootSectionStart : avr_->flashend + 1;
+}
+
 std::vector<uint8_t> AvrMachine::application_flash() const {
-  const uint32_t end = bootloader_ ? atmega2560::kBootSectionStart : avr_->flashend + 1;
-  return std::vector<uint8_t>(avr_->flash, avr_->flash + end);
+  return std::vector<uint8_t>(avr_->flash, avr_->flash + application_end());
 }
 
 void AvrMachine::select_image(const ImageSymbols* image) {
@@ -234,13 +249,12 @@ const ImageSymbols* AvrMachine::image_in_flash() const {
 }
 
 bool AvrMachine::application_erased() const {
-  const uint32_t end = bootloader_ ? atmega2560::kBootSectionStart : avr_->flashend + 1;
-  return std::all_of(avr_->flash, avr_->flash + end, [](uint8_t b) { return b == 0xFF; });
+  return std::all_of(avr_->flash, avr_->flash + application_end(), [](uint8_t b) { return b == 0xFF; });
 }
 
-void AvrMachine::on_application_start() {
-  // The bootloader jumped to 0: which image is it? Known by its program bytes in flash.
-  select_image(image_in_flash());
+void AvrMachine::start_run() {
+  // RAM survives a reset, the probe's magic too until the C runtime clears .bss a few thousand
+  // cycles later: clear it now (as the runtime will) so old records are never read as new ones.
   if (running_ != nullptr) {
     avr_->data[probe_address_ + pins::kProbeMagic] = 0;
     avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
@@ -251,6 +265,12 @@ void AvrMachine::on_application_start() {
   last_pass_cycle_ = 0;
   pass_return_cycle_ = 0;
   in_encoder_isr_ = false;
+}
+
+void AvrMachine::on_application_start() {
+  // The bootloader jumped to 0: which image is it? Known by its program bytes in flash.
+  select_image(image_in_flash());
+  start_run();
 }
 
 uint64_t AvrMachine::cycles() const { return avr_->cycle; }
@@ -270,12 +290,7 @@ void AvrMachine::on_uart_xoff(avr_irq_t*, uint32_t, void* self) {
 }
 
 void AvrMachine::after_reset() {
-  // RAM survives a reset, the probe's magic too until the C runtime clears .bss a few thousand
-  // cycles later: clear it now (as the runtime will) so old records are never read as new ones.
-  if (running_ != nullptr) {
-    avr_->data[probe_address_ + pins::kProbeMagic] = 0;
-    avr_->data[probe_address_ + pins::kProbeMagic + 1] = 0;
-  }
+  start_run();
   // With a bootloader, the application is not known until it starts.
   if (bootloader_) select_image(nullptr);
   no_level_polling(avr_);
@@ -314,9 +329,6 @@ void AvrMachine::reset(ResetCause cause) {
   }
   after_reset();
   ++boots_;
-  probe_live_ = false;
-  probe_seen_ = 0;
-  in_encoder_isr_ = false;
   to_controller_.clear();
   uart_xoff_ = false;
   read_outputs();
@@ -368,12 +380,6 @@ void AvrMachine::on_mcu_reset() {
   const bool was_live = probe_live_;
   after_reset();
   if (was_live || bootloader_) ++boots_;  // with a bootloader, every start counts
-  probe_live_ = false;
-  in_control_pass_ = false;
-  last_pass_cycle_ = 0;
-  pass_return_cycle_ = 0;
-  probe_seen_ = 0;
-  in_encoder_isr_ = false;
 }
 
 void AvrMachine::run_until(uint64_t cycle) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "autoseal/sender/foreign_firmware.h"
+#include "autoseal/sender/link.h"
 #include "autoseal/sender/session_types.h"
 
 namespace autoseal::sender {
@@ -23,6 +24,8 @@ class ConnectWait {
   // What is due now; the caller sends it (kConnect: a CONNECT; kBootloaderQuestion: the bytes of
   // bootloader_question()) or ends the session with give_up_message() (kGiveUp).
   Due service(TimePoint now);
+  // service(), with what is due sent on `link`: true when the wait gave up (give_up_message()).
+  bool serve(TimePoint now, Link& link);
   TimePoint next_deadline() const;
   // Every byte that came while waiting.
   void feed(std::span<const uint8_t> bytes) { foreign_.feed(bytes); }

@@ -162,6 +162,10 @@ class AvrMachine {
   void load_bootloader(const std::string& hex_path);
   void on_mcu_reset();
   void on_application_start();
+  // A new run of the image begins (a reset, or the bootloader's jump to it): the probe's magic
+  // cleared, what the harness followed of the last run forgotten.
+  void start_run();
+  uint32_t application_end() const;  // the first byte after the application section
   void select_image(const ImageSymbols* image);
   void run_cycles(uint64_t cycles);
   void run_until(uint64_t cycle);
