@@ -80,12 +80,18 @@ TEST(ConnectWait, ProbesThenAsksABootloaderOnceThenGivesUpWithWhatAnswered) {
   EXPECT_EQ(w.service(t0), ConnectWait::Due::kNothing) << "silence first";
   EXPECT_EQ(w.next_deadline(), t0 + milliseconds(1000));
   EXPECT_EQ(w.service(t0 + milliseconds(1000)), ConnectWait::Due::kConnect);
-  EXPECT_EQ(w.service(t0 + milliseconds(3000)), ConnectWait::Due::kBootloaderQuestion);
-  EXPECT_EQ(w.next_deadline(), t0 + milliseconds(3300));
-  EXPECT_EQ(w.service(t0 + milliseconds(3200)), ConnectWait::Due::kNothing) << "no probe meanwhile";
+  EXPECT_EQ(w.service(t0 + milliseconds(2750)), ConnectWait::Due::kConnect) << "the last probe";
+  // The line goes quiet for 500 ms before the question, as avrdude's sign-on follows its reset
+  // pulse (sealsim --bootloader takes only a sign-on after 250 ms of quiet as that pulse).
+  EXPECT_EQ(w.service(t0 + milliseconds(3000)), ConnectWait::Due::kNothing);
+  EXPECT_EQ(w.next_deadline(), t0 + milliseconds(3250));
+  EXPECT_EQ(w.service(t0 + milliseconds(3100)), ConnectWait::Due::kNothing) << "no probe meanwhile";
+  EXPECT_EQ(w.service(t0 + milliseconds(3250)), ConnectWait::Due::kBootloaderQuestion);
+  EXPECT_EQ(w.next_deadline(), t0 + milliseconds(3550));
+  EXPECT_EQ(w.service(t0 + milliseconds(3400)), ConnectWait::Due::kNothing) << "no probe meanwhile";
   const std::string reply = stk500v2_sign_on_answer();
   w.feed({reinterpret_cast<const uint8_t*>(reply.data()), reply.size()});
-  EXPECT_EQ(w.service(t0 + milliseconds(3300)), ConnectWait::Due::kGiveUp);
+  EXPECT_EQ(w.service(t0 + milliseconds(3550)), ConnectWait::Due::kGiveUp);
   EXPECT_NE(w.give_up_message().find("not the autoseal controller: an STK500v2 bootloader"),
             std::string::npos) << w.give_up_message();
   EXPECT_NE(w.give_up_message().find("--target flash"), std::string::npos);

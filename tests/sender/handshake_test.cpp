@@ -60,7 +60,8 @@ TEST(Handshake, SaysNothingForASecondThenProbesWithConnectUntilTheTimeout) {
   }
   EXPECT_EQ(probes, (std::vector<int64_t>{1000, 1250, 1500, 1750, 2000, 2250, 2500, 2750}));
   ASSERT_EQ(step.kind, Kind::kEnded);
-  EXPECT_EQ(ms - 1, 3300) << "no HELLO for connect_timeout, then 300 ms for a bootloader's answer";
+  EXPECT_EQ(ms - 1, 3550) << "no HELLO for connect_timeout, 500 ms of quiet line after the last "
+                             "CONNECT, then 300 ms for a bootloader's answer";
   ASSERT_EQ(s.w.wire.raw.size(), 1u) << "the bootloader question, once";
   const auto question = bootloader_question();
   EXPECT_EQ(s.w.wire.raw[0], std::vector<uint8_t>(question.begin(), question.end()));

@@ -133,7 +133,8 @@ TEST(SessionSim, NobodyAnsweringIsAPortErrorAfterTheConnectTimeout) {
   StreamSession s(Job{codes, 0, 1.25}, options_with_seq(1), sim, obs);
   sim.run(s, 60'000);
   ASSERT_EQ(s.outcome().code, ExitCode::kPortError);
-  EXPECT_EQ(sim.machine().elapsed_ms(), 3300u) << "3 s, then 300 ms for a bootloader's answer";
+  EXPECT_EQ(sim.machine().elapsed_ms(), 3550u)
+      << "3 s, 500 ms of quiet line after the last CONNECT (2.75 s), then 300 ms for an answer";
   EXPECT_FALSE(s.outcome().job_started);
   // It asked with CONNECT after the first second.
   EXPECT_GE(std::count(obs.sent_types.begin(), obs.sent_types.end(),

@@ -12,6 +12,7 @@ void ConnectWait::begin(TimePoint now, Duration probe_after, Duration interval, 
   next_probe_ = now + probe_after;
   interval_ = interval;
   timeout_ = timeout;
+  last_sent_ = now;
   asked_bootloader_ = false;
   foreign_ = ForeignFirmware{};
 }
@@ -19,13 +20,20 @@ void ConnectWait::begin(TimePoint now, Duration probe_after, Duration interval, 
 ConnectWait::Due ConnectWait::service(TimePoint now) {
   if (now >= deadline_) {
     if (asked_bootloader_ || !foreign_.found().empty()) return Due::kGiveUp;
+    if (now < last_sent_ + kQuietBeforeQuestion) {  // the line goes quiet first
+      deadline_ = last_sent_ + kQuietBeforeQuestion;
+      next_probe_ = TimePoint::max();
+      return Due::kNothing;
+    }
     asked_bootloader_ = true;
+    last_sent_ = now;
     deadline_ = now + kBootloaderAnswerWait;
     next_probe_ = TimePoint::max();
     return Due::kBootloaderQuestion;
   }
   if (now >= next_probe_) {
     next_probe_ = now + interval_;
+    last_sent_ = now;
     return Due::kConnect;
   }
   return Due::kNothing;

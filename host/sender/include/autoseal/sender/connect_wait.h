@@ -1,8 +1,9 @@
 // The wait for the controller's HELLO after the port opened, the same for the job's handshake and
 // the machine session: silence for connect_probe_after (a Mega that the open reset is in its
 // bootloader), then a CONNECT every connect_probe_interval until connect_timeout. When no HELLO
-// came, the bootloader question goes out once and 300 ms more are given for an answer; then the
-// wait gives up with what answered instead (ForeignFirmware), or with "no controller answered".
+// came, the bootloader question goes out once, after a quiet line as avrdude's sign-on follows its
+// reset pulse, and 300 ms more are given for an answer; then the wait gives up with what answered
+// instead (ForeignFirmware), or with "no controller answered".
 #pragma once
 
 #include <string>
@@ -16,6 +17,9 @@ namespace autoseal::sender {
 class ConnectWait {
  public:
   static constexpr Duration kBootloaderAnswerWait = std::chrono::milliseconds(300);
+  // No byte goes out for this long before the bootloader question: it waits that long after the
+  // last CONNECT (sealsim --bootloader resets the board on a sign-on after 250 ms of quiet line).
+  static constexpr Duration kQuietBeforeQuestion = std::chrono::milliseconds(500);
 
   enum class Due { kNothing, kConnect, kBootloaderQuestion, kGiveUp };
 
@@ -36,6 +40,7 @@ class ConnectWait {
   TimePoint next_probe_{};
   Duration interval_{};
   Duration timeout_{};
+  TimePoint last_sent_{};
   bool asked_bootloader_ = false;
   ForeignFirmware foreign_;
 };
