@@ -125,6 +125,32 @@ TEST(Hil, EachCodeMovesThePlantOneStep) {
               static_cast<unsigned long long>(cost.encoder_isr_count));
 }
 
+TEST(Hil, TheLongestControlPassIsProfiledByTheImagesFunctions) {
+  AvrMachine m(SEALFW_ELF, plant(), 115200);
+  m.profile_longest_pass();
+  Link link(m);
+  link.pump(50);
+  const std::vector<FunctionCycles> by_function = m.longest_pass_by_function();
+  ASSERT_FALSE(by_function.empty());
+  uint64_t total = 0;
+  bool pass_named = false;
+  bool core_named = false;
+  for (const FunctionCycles& f : by_function) {
+    total += f.cycles;
+    pass_named = pass_named || f.function == "sealfw_control_pass";
+    core_named = core_named || f.function.rfind("autoseal::core::", 0) == 0;  // demangled
+  }
+  EXPECT_TRUE(pass_named);
+  EXPECT_TRUE(core_named);
+  // Every own cycle of that pass is in some function's share, nothing twice; the ISRs that hit
+  // it are not (the interrupt response of a few cycles each aside).
+  const uint32_t own = m.cost().loop_cycles_own_max;
+  EXPECT_NEAR(static_cast<double>(total), own, 0.02 * own + 16) << own;
+  for (size_t i = 1; i < by_function.size(); ++i) {
+    EXPECT_GE(by_function[i - 1].cycles, by_function[i].cycles) << "the most cycles first";
+  }
+}
+
 TEST(Hil, WatchdogEndsAHungLoopWithANewSession) {
   AvrMachine m(SEALFW_ELF, plant(), 115200);
   Link link(m);

@@ -4,14 +4,16 @@
 // rest of a pass after the control period (max), missed ticks, encoder ISR cycles (max), CPU load
 // with both axes at no-load speed, and RAM: static data and the deepest stack (the free RAM is
 // painted before boot; its first overwritten byte marks the deepest the stack went). Not a test:
-// it prints, and exits non-zero only if the job did not run.
+// it prints, and exits non-zero only if the job did not run. --profile adds where the longest
+// control pass spent its own cycles, by function (the simulation runs about three times slower).
 //
-//   hil_figures [sealfw.elf]      (default: the image this build made)
+//   hil_figures [sealfw.elf] [--profile]      (default: the image this build made)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "autoseal/sim/avr_machine.h"
 #include "autoseal/sim/reference_paths.h"
@@ -19,12 +21,26 @@
 
 int main(int argc, char** argv) {
   using namespace autoseal::sim;
-  const std::string elf = argc > 1 ? argv[1] : SEALFW_ELF;
+  std::string elf = SEALFW_ELF;
+  bool profile = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--profile") {
+      profile = true;
+    } else if (!arg.empty() && arg[0] != '-') {
+      elf = arg;
+    } else {
+      std::fprintf(stderr, "hil_figures: unknown option %s (usage: hil_figures [sealfw.elf] [--profile])\n",
+                   arg.c_str());
+      return 2;
+    }
+  }
   try {
     const PlantParams plant = hil::job_plant();
     hil::AvrLine line = hil::make_line(elf);
     AvrMachine& m = line.machine();
     m.paint_stack();
+    if (profile) m.profile_longest_pass();
     const auto codes = closed_contour(1016);
     // Homed and at its start first (through the sender's machine session), as every job.
     const hil::JobStart js = hil::prepare_job(line, codes, hil::start_inside(codes));
@@ -74,6 +90,12 @@ int main(int argc, char** argv) {
     std::printf("RAM:                static %u bytes, deepest stack %u bytes, never touched %u bytes "
                 "(of 8192)\n",
                 ram.static_bytes, ram.stack_max_bytes, ram.free_bytes);
+    if (profile) {
+      std::printf("longest control pass (%u cycles of its own), by function:\n", cost.loop_cycles_own_max);
+      for (const FunctionCycles& f : m.longest_pass_by_function()) {
+        std::printf("  %6u  %s\n", f.cycles, f.function.c_str());
+      }
+    }
     return run.done ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil_figures: %s\n", e.what());

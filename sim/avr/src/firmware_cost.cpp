@@ -4,6 +4,11 @@
 // the painted stack. Observations only: nothing here changes what the image does (the time loop
 // calls in, avr_machine.cpp).
 #include <algorithm>
+#include <iterator>
+#include <string>
+#include <unordered_map>
+
+#include "elf_symbols.h"
 
 #include "atmega2560.h"
 
@@ -41,6 +46,11 @@ uint16_t AvrMachine::stack_pointer() const {
 
 void AvrMachine::time_control_pass() {
   if (in_control_pass_) {
+    if (profiling_) {
+      if (!in_pass_isr_) pass_profile_[profile_pc_] += static_cast<uint32_t>(avr_->cycle - profile_cycle_);
+      profile_pc_ = avr_->pc;
+      profile_cycle_ = avr_->cycle;
+    }
     // The interrupts that hit the pass: from the vector (5 cycles of response already spent)
     // until the I flag is set again (RETI).
     if (in_pass_isr_) {
@@ -62,6 +72,10 @@ void AvrMachine::time_control_pass() {
         cost_.loop_cycles_max = std::max(cost_.loop_cycles_max, spent);
         const uint32_t own = spent - static_cast<uint32_t>(std::min<uint64_t>(pass_isr_cycles_, spent));
         cost_.loop_cycles_own_max = std::max(cost_.loop_cycles_own_max, own);
+        if (profiling_ && own > longest_profiled_) {
+          longest_profiled_ = own;
+          longest_profile_.swap(pass_profile_);
+        }
       }
     }
     return;
@@ -81,7 +95,30 @@ void AvrMachine::time_control_pass() {
     pass_isr_cycles_ = 0;
     in_pass_isr_ = false;
     in_control_pass_ = true;
+    if (profiling_) {
+      pass_profile_.clear();
+      profile_pc_ = avr_->pc;
+      profile_cycle_ = avr_->cycle;
+    }
   }
+}
+
+std::vector<FunctionCycles> AvrMachine::longest_pass_by_function() const {
+  std::vector<FunctionCycles> out;
+  if (running_ == nullptr || longest_profile_.empty()) return out;
+  const std::vector<ElfFunction> functions = elf_functions(running_->elf);
+  std::unordered_map<std::string, uint32_t> by_name;
+  for (const auto& [pc, cycles] : longest_profile_) {
+    auto f = std::upper_bound(functions.begin(), functions.end(), pc,
+                              [](uint32_t a, const ElfFunction& e) { return a < e.address; });
+    const bool inside = f != functions.begin() && pc < std::prev(f)->address + std::prev(f)->size;
+    by_name[inside ? std::prev(f)->name : "?"] += cycles;
+  }
+  for (const auto& [name, cycles] : by_name) out.push_back({name, cycles});
+  std::sort(out.begin(), out.end(), [](const FunctionCycles& a, const FunctionCycles& b) {
+    return a.cycles != b.cycles ? a.cycles > b.cycles : a.function < b.function;
+  });
+  return out;
 }
 
 void AvrMachine::time_encoder_isr() {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "autoseal/core/controller.h"
@@ -34,6 +35,12 @@ struct FirmwareCost {
   uint32_t encoder_isr_cycles_max = 0;  // interrupt entry to RETI, the vector jump included
   uint64_t encoder_isr_count = 0;
   uint32_t missed_ticks = 0;
+};
+
+// Where one control pass spent its own cycles: the image's functions, the most cycles first.
+struct FunctionCycles {
+  std::string function;  // demangled; "?" for code outside every function symbol
+  uint32_t cycles = 0;
 };
 
 // RAM use of the image, in bytes: static data (.data, .bss, .noinit) from the ELF's symbols and
@@ -136,6 +143,11 @@ class AvrMachine {
   double time_s() const { return static_cast<double>(elapsed_ms_) / 1000.0; }
   uint64_t cycles() const;
   FirmwareCost cost() const { return cost_; }
+  // From now on, keep where the longest control pass (its own work, as loop_cycles_own_max) spent
+  // its cycles, instruction by instruction; slows the simulation about threefold.
+  void profile_longest_pass() { profiling_ = true; }
+  // That pass by function (empty when not profiling or no pass ran).
+  std::vector<FunctionCycles> longest_pass_by_function() const;
   // What the H-bridge gets now: signed drive -255..255 per axis (0: enable low, motor off).
   int drive_x() const { return drive_[0]; }
   int drive_y() const { return drive_[1]; }
@@ -209,6 +221,12 @@ class AvrMachine {
   uint64_t pass_isr_cycles_ = 0;    // in interrupts since the pass's entry
   uint64_t pass_isr_start_ = 0;
   bool in_pass_isr_ = false;
+  bool profiling_ = false;
+  uint32_t profile_pc_ = 0;  // the instruction whose cycles run from profile_cycle_
+  uint64_t profile_cycle_ = 0;
+  std::unordered_map<uint32_t, uint32_t> pass_profile_;  // byte address -> own cycles, this pass
+  std::unordered_map<uint32_t, uint32_t> longest_profile_;
+  uint32_t longest_profiled_ = 0;
   uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
   std::deque<uint8_t> to_controller_;
   std::deque<uint8_t> to_host_;
