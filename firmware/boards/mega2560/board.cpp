@@ -67,15 +67,46 @@ void make_output_low(uint8_t bits) {
   P::dir() = static_cast<uint8_t>(P::dir() | bits);
 }
 
-// Quadrature decoding: index (old state << 2 | new state), states as pins.h's sequence.
-// 0 for no change and for the impossible double step (both channels at once).
-inline uint8_t quadrature_state(uint8_t pins, uint8_t a_bit, uint8_t b_bit) {
-  const uint8_t a = static_cast<uint8_t>((pins >> a_bit) & 1);
-  const uint8_t b = static_cast<uint8_t>((pins >> b_bit) & 1);
-  return static_cast<uint8_t>((a << 1) | b);
+// Quadrature decoding. The table is the rule, indexed (old state << 2 | new state), states as
+// pins.h's sequence (A << 1 | B): +1 or -1 for a step, 0 for no change and for the impossible
+// double step (both channels at once).
+// Bit tests, not shifts: with the bits constant, two skips and two loads on the AVR.
+__attribute__((always_inline)) inline uint8_t quadrature_state(uint8_t pins, uint8_t a_bit,
+                                                               uint8_t b_bit) {
+  uint8_t state = 0;
+  if ((pins & static_cast<uint8_t>(1u << a_bit)) != 0) state = 2;
+  if ((pins & static_cast<uint8_t>(1u << b_bit)) != 0) state = static_cast<uint8_t>(state | 1);
+  return state;
 }
 
-const int8_t kQuadratureDelta[16] = {0, -1, 1, 0, 1, 0, 0, -1, -1, 0, 0, 1, 0, 1, -1, 0};
+constexpr int8_t kQuadratureDelta[16] = {0, -1, 1, 0, 1, 0, 0, -1, -1, 0, 0, 1, 0, 1, -1, 0};
+
+// What the ISRs compute instead of reading the table (no pointer, so fewer registers to save): a
+// state's place in the cycle (the Gray code A, B as a number 0..3), and the table's delta from
+// the step between two places modulo 4.
+constexpr uint8_t quadrature_place(uint8_t state) {
+  return static_cast<uint8_t>(state ^ static_cast<uint8_t>(state >> 1));
+}
+constexpr int8_t quadrature_delta(uint8_t step) { return step == 1 ? -1 : (step == 3 ? 1 : 0); }
+constexpr bool places_match_table(uint8_t index) {
+  return index == 16 ||
+         (quadrature_delta(static_cast<uint8_t>(
+              (quadrature_place(static_cast<uint8_t>(index & 3)) -
+               quadrature_place(static_cast<uint8_t>(index >> 2))) & 3)) ==
+              kQuadratureDelta[index] &&
+          places_match_table(static_cast<uint8_t>(index + 1)));
+}
+static_assert(places_match_table(0), "the ISRs' rule is the quadrature table");
+
+// One encoder edge: the axis's place now, and the count moved by the step from the last one.
+__attribute__((always_inline)) inline void count_edge(uint8_t state, volatile uint8_t& place,
+                                                      volatile int16_t& edges) {
+  const uint8_t now = quadrature_place(state);
+  const uint8_t step = static_cast<uint8_t>((now - place) & 3);
+  place = now;
+  if (step == 1) edges = static_cast<int16_t>(edges - 1);
+  if (step == 3) edges = static_cast<int16_t>(edges + 1);
+}
 
 static_assert(kMotorXIn1.port == 'A' && kMotorXIn2.port == 'A' && kMotorYIn3.port == 'A' &&
                   kMotorYIn4.port == 'A',
@@ -119,8 +150,8 @@ int32_t g_count_x;  // main loop only
 int32_t g_count_y;
 int16_t g_seen_x;
 int16_t g_seen_y;
-uint8_t g_state_x;  // ISR-owned
-uint8_t g_state_y;
+volatile uint8_t g_place_x;  // ISR-owned: quadrature_place of the last edge's state
+volatile uint8_t g_place_y;
 volatile uint8_t g_tick_pending;
 volatile uint16_t g_missed_ticks;
 volatile uint16_t g_serial_rx_overruns;      // UART data overrun (DOR) or RX ring full
@@ -209,18 +240,12 @@ ISR(TIMER1_COMPA_vect) {
 }
 
 ISR(INT4_vect) {
-  const uint8_t pins = PINE;
-  const uint8_t state = quadrature_state(pins, kEncoderXA.bit, kEncoderXB.bit);
-  g_edges_x = static_cast<int16_t>(g_edges_x + kQuadratureDelta[(g_state_x << 2) | state]);
-  g_state_x = state;
+  count_edge(quadrature_state(PINE, kEncoderXA.bit, kEncoderXB.bit), g_place_x, g_edges_x);
 }
 ISR(INT5_vect, ISR_ALIASOF(INT4_vect));
 
 ISR(INT3_vect) {
-  const uint8_t pins = PIND;
-  const uint8_t state = quadrature_state(pins, kEncoderYA.bit, kEncoderYB.bit);
-  g_edges_y = static_cast<int16_t>(g_edges_y + kQuadratureDelta[(g_state_y << 2) | state]);
-  g_state_y = state;
+  count_edge(quadrature_state(PIND, kEncoderYA.bit, kEncoderYB.bit), g_place_y, g_edges_y);
 }
 ISR(INT2_vect, ISR_ALIASOF(INT3_vect));
 
@@ -273,8 +298,8 @@ void Board::init() {
   write<PIN_PORT(kEncoderYA)>(static_cast<uint8_t>(mask(kEncoderYA) | mask(kEncoderYB)), true);
   EICRA = _BV(ISC00) | _BV(ISC20) | _BV(ISC30);  // any edge on INT0 (e-stop), INT2, INT3
   EICRB = _BV(ISC40) | _BV(ISC50);
-  g_state_x = quadrature_state(PINE, kEncoderXA.bit, kEncoderXB.bit);
-  g_state_y = quadrature_state(PIND, kEncoderYA.bit, kEncoderYB.bit);
+  g_place_x = quadrature_place(quadrature_state(PINE, kEncoderXA.bit, kEncoderXB.bit));
+  g_place_y = quadrature_place(quadrature_state(PIND, kEncoderYA.bit, kEncoderYB.bit));
   EIFR = _BV(INTF0) | _BV(INTF2) | _BV(INTF3) | _BV(INTF4) | _BV(INTF5);
   EIMSK = _BV(INT0) | _BV(INT2) | _BV(INT3) | _BV(INT4) | _BV(INT5);
 
