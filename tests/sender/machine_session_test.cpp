@@ -54,8 +54,11 @@ TEST(MachineSession, ConnectsWithHelloAndStatusThenIsIdle) {
 TEST(MachineSession, NoHelloIsAPortErrorAfterConnectProbes) {
   MachineBench b;
   b.session.begin(at_ms(0));
-  for (int64_t ms = 0; ms <= 3400 && !b.session.finished(); ms += 10) b.session.service(at_ms(ms));
+  // 3 s of CONNECT probes, 500 ms of quiet line after the last (2.75 s), the question, 300 ms.
+  int64_t ms = 0;
+  for (; ms <= 4000 && !b.session.finished(); ms += 10) b.session.service(at_ms(ms));
   ASSERT_TRUE(b.session.finished());
+  EXPECT_EQ(ms - 10, 3550);
   EXPECT_EQ(b.wire.raw.size(), 1u) << "the bootloader question, once, before giving up";
   EXPECT_EQ(b.session.outcome().code, ExitCode::kPortError);
   EXPECT_GE(b.wire.count(MessageType::kConnect), 4u);
