@@ -37,6 +37,7 @@ endif()
 # through host/output_queue (autoseal_output_queue, which depends on nothing of the project).
 add_executable(sealsim
   src/sealsim_main.cpp
+  src/sealsim/bead_recorder.cpp
   src/sealsim/code_trace.cpp
   src/sealsim/contour_tracker.cpp
   src/sealsim/eeprom_store.cpp

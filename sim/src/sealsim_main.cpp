@@ -8,10 +8,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <random>
@@ -34,6 +36,7 @@
 #include "sealsim/contour_tracker.h"
 #include "sealsim/eeprom_store.h"
 #include "sealsim/fault_schedule.h"
+#include "sealsim/bead_recorder.h"
 #include "sealsim/motion_trace.h"
 #include "sealsim/pacer.h"
 #include "sealsim/pty_link.h"
@@ -59,6 +62,8 @@ struct Options {
   std::string motion_trace;
   uint64_t motion_period_ms = sim::MotionTrace::kDefaultPeriodMs;
   std::vector<std::string> plots;
+  std::string bead_csv;
+  std::string bead_plot;
   std::string power_up;                   // "X,Y" table mm; empty: the config's, or mid-travel
   std::string travel;                     // "X,Y" mm; empty: the config's, or the defaults
   std::vector<std::string> switch_faults;  // SWITCH=KIND[@S]
@@ -185,7 +190,29 @@ bool travel_move(ControllerState s) {
   return s == ControllerState::kHoming || s == ControllerState::kMoving || s == ControllerState::kJogging;
 }
 
+// The bead's files are written at exit: a path that cannot be written is refused before anything
+// is simulated (the file is created now, and written over at exit).
+void check_bead_outputs(const Options& opt) {
+  const auto creatable = [](const std::string& path, const char* option) {
+    std::FILE* f = std::fopen(path.c_str(), "a");
+    if (f == nullptr) {
+      throw std::runtime_error(std::string(option) + " " + path + ": cannot write there (" +
+                               std::strerror(errno) + ")");
+    }
+    std::fclose(f);
+  };
+  if (!opt.bead_csv.empty()) creatable(opt.bead_csv, "--bead");
+  if (!opt.bead_plot.empty()) {
+    const std::string& p = opt.bead_plot;
+    if (p.size() < 4 || p.compare(p.size() - 4, 4, ".png") != 0) {
+      throw std::runtime_error("--bead-plot " + p + ": the plot is a PNG file, give a path ending in .png");
+    }
+    creatable(p, "--bead-plot");
+  }
+}
+
 int run(Options opt) {
+  check_bead_outputs(opt);
   struct sigaction sa{};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
@@ -228,6 +255,10 @@ int run(Options opt) {
   };
 
   sim::RunStats stats;
+  // The bead is laid at the path's cruise speed (Q8 counts per tick: counts per ms / 256).
+  const double bead_mm_s = config.controller.cruise_speed_q8 / 256.0 * config.controller.lead_um /
+                           config.controller.counts_per_rev;
+  sim::BeadRecorder bead(config.plant.dispenser, bead_mm_s);
   sim::PathPlot plot;
   sim::ContourTracker contour;
   sim::FaultSchedule schedule(opt.plan);
@@ -258,6 +289,7 @@ int run(Options opt) {
     if (!plot.planned.empty()) plot.planned.back().push_back(planned_point(done.target));
     contour.code_done({(done.target.x - job_plot.start.x) * step_mm,
                        (done.target.y - job_plot.start.y) * step_mm});
+    bead.code_done(job_plot.start, done.target);
     schedule.code_done(done.index, *machine);
   });
 
@@ -302,6 +334,7 @@ int run(Options opt) {
     stats.observe(v);
     const sim::PlotPoint at = carriage_mm();
     motion.sample(ms, at.x_mm, at.y_mm, v.state, machine->valve_open(), machine->nozzle_down());
+    bead.sample(machine->valve_open(), {at.x_mm, at.y_mm});
     if (sim::in_job(v.state) && contour.active()) {
       contour.sample(at);
       stats.sample_following_error(v, config.controller.counts_per_rev /
@@ -324,8 +357,12 @@ int run(Options opt) {
         plot.planned.emplace_back();
         plot.executed.push_back({at});
         contour.start(at);
+        bead.job_started({at.x_mm, at.y_mm});
       }
-      if (!sim::in_job(v.state)) contour.stop();
+      if (!sim::in_job(v.state)) {
+        contour.stop();
+        bead.job_ended();
+      }
       if (v.state == ControllerState::kFault) {
         stats.fault_entered(v.fault, v.internal_fault, v.fault_detail);
         if (opt.exit_after_job) {
@@ -362,13 +399,19 @@ int run(Options opt) {
     plot.table = plot_table(table.frame, travel);
   }
   for (const std::string& path : opt.plots) sim::write_plot(plot, path);
+  if (!opt.bead_csv.empty()) bead.write_csv(opt.bead_csv);
+  if (!opt.bead_plot.empty() && !bead.write_plot(opt.bead_plot)) {
+    std::fprintf(stderr, "sealsim: --bead-plot %s: no job ran, so there is no bead to plot\n",
+                 opt.bead_plot.c_str());
+  }
   if (g_stop_signal != 0 && opt.exit_after_job && !finished) exit_code = 3;
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   console.keep(STDOUT_FILENO,
                stats.text({*machine, contour, link, schedule, opt.on_chip(), opt.speed,
                            wall_s, trace.dropped_rows(), motion.dropped_rows(), table.frame,
-                           table.power_up, table.power_up_faults}));
+                           table.power_up, table.power_up_faults}) +
+                   bead.stats_text());
   console.close();  // the one wait for the reader of stdout: the simulation is over
   return exit_code;
 }
@@ -410,6 +453,12 @@ int main(int argc, char** argv) {
   app.add_option("--plot", opt.plots,
                  "The table (travel, stops, switches), the travel moves (dashed) and the bead path "
                  "(planned vs executed), machine mm, .png and/or .svg (repeatable)");
+  app.add_option("--bead", opt.bead_csv,
+                 "CSV of the last job's bead: s_mm,volume_mm3_per_mm,ratio,x_mm,y_mm, one row per 0.5 mm "
+                 "of the carriage's path (the dispenser.* plant parameters model the material)");
+  app.add_option("--bead-plot", opt.bead_plot,
+                 "PNG of the last job's bead: the path coloured by volume per mm over nominal, gaps and "
+                 "blobs ringed, the figures in the title");
   app.add_option("--power-up", opt.power_up,
                  "X,Y: where the carriage is at power-up, table mm (= machine mm with the default "
                  "switch layout), inside the hard stops (default: the config's x.start_mm / "

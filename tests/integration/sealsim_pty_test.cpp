@@ -302,6 +302,86 @@ TEST(SealsimPty, GarbageBurstRateIsPerWallClockSecond) {
   }
 }
 
+// One bin of sealsim --bead's CSV.
+struct BeadRow {
+  double s_mm, per_mm, ratio;
+};
+
+std::vector<BeadRow> read_bead(const std::string& path, std::string* header) {
+  std::ifstream in(path);
+  std::vector<BeadRow> rows;
+  std::getline(in, *header);
+  std::string line;
+  while (std::getline(in, line)) {
+    BeadRow r{};
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &r.s_mm, &r.per_mm, &r.ratio) == 3) rows.push_back(r);
+  }
+  return rows;
+}
+
+// A closed job on sealsim with the dispenser `dispenser` (config lines): the bead's bins and the
+// stats.
+std::vector<BeadRow> bead_of_job(const std::string& name, const std::string& dispenser, std::string* stats) {
+  const std::string config = temp_path(name + ".conf");
+  {
+    std::ofstream out(config);
+    out << dispenser;
+  }
+  const std::string bead = temp_path(name + ".csv");
+  const std::string plot = temp_path(name + ".png");
+  const std::string link = temp_path(name + ".pty");
+  auto args = base_args(temp_path(name + "_trace.csv"), link);
+  args.insert(args.end(), {"--config", config, "--bead", bead, "--bead-plot", plot});
+  SealsimProcess sim(args);
+  EXPECT_FALSE(sim.first_line(kStartTimeout).empty());
+  const auto codes = autoseal::sim::closed_contour(160);
+  const JobResult job = run_job(link, codes, kJobTimeout, place_job(link, codes));
+  if (!job.done) sim.terminate();
+  EXPECT_TRUE(job.done) << job.error;
+  EXPECT_EQ(sim.wait_exit(std::chrono::seconds(20)), 0) << sim.output();
+  *stats = sim.output();
+  EXPECT_EQ(access(plot.c_str(), F_OK), 0) << "no bead plot";
+  std::string header;
+  const auto rows = read_bead(bead, &header);
+  EXPECT_EQ(header, "s_mm,volume_mm3_per_mm,ratio,x_mm,y_mm");
+  return rows;
+}
+
+TEST(SealsimPty, TheBeadShowsTheDispensersOpeningDeadTimeAsAGapAtTheStart) {
+  std::string prompt_stats, late_stats;
+  const auto prompt = bead_of_job("bead_prompt",
+                                  "dispenser.open_dead_ms = 0\ndispenser.close_dead_ms = 0\ndispenser.lag_ms = 0\n",
+                                  &prompt_stats);
+  const auto late = bead_of_job("bead_late", "dispenser.open_dead_ms = 200\n", &late_stats);
+  ASSERT_GT(prompt.size(), 100u);
+  ASSERT_GT(late.size(), 100u);
+  // The same path: 0.5 mm bins along the carriage's path, the same length within a bin or two.
+  EXPECT_NEAR(static_cast<double>(prompt.size()), static_cast<double>(late.size()), 2.0);
+  EXPECT_NEAR(prompt[10].s_mm, 5.0, 1e-9);
+  // A prompt valve lays material from the first millimetre on; 200 ms of dead time leave the
+  // stretch the carriage covers meanwhile bare (it is at speed within about 70 ms).
+  for (size_t i = 2; i < 6; ++i) {
+    EXPECT_GT(prompt[i].ratio, 0.5) << "bin " << i;
+    EXPECT_LT(late[i].ratio, 0.01) << "bin " << i;
+  }
+  // Nominal is the flow over the path's cruise speed, which a straight code runs at: today's
+  // reference moves each axis at that speed, so a diagonal code gets 1/sqrt(2) of it and a code
+  // slowed for a corner more than nominal. Nearly every bin is between the two.
+  size_t between = 0;
+  for (const BeadRow& r : prompt) between += r.ratio > 0.6 && r.ratio < 1.3 ? 1u : 0u;
+  EXPECT_GT(between, prompt.size() * 95 / 100);
+  for (const std::string* stats : {&prompt_stats, &late_stats}) {
+    EXPECT_NE(stats->find("  bead:                "), std::string::npos) << *stats;
+    EXPECT_NE(stats->find("  bead closure:        gap "), std::string::npos) << *stats;
+  }
+  // The late valve's bare start is a gap where the closed path's end meets its start.
+  const auto closure_gap = [](const std::string& stats) {
+    const size_t at = stats.find("bead closure:        gap ");
+    return at == std::string::npos ? -1.0 : std::stod(stats.substr(at + 25));
+  };
+  EXPECT_GE(closure_gap(late_stats), closure_gap(prompt_stats) + 2.0) << late_stats;
+}
+
 TEST(SealsimPty, CleanExitOnSigterm) {
   const std::string link = temp_path("term.pty");
   SealsimProcess sim({"--speed", "5", "--link", link});

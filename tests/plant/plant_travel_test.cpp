@@ -331,6 +331,10 @@ TEST(PlantTravel, NewParametersAreNamedAndRangeChecked) {
       {"x.stop_past_switch_mm", 4, {0, 0.1, 60}},
       {"y.min_switch_fault", 3, {-1, 4, 1.5}},
       {"x.max_switch_fault", 1, {4}},
+      {"dispenser.flow_mm3_s", 25, {-1, 20000}},
+      {"dispenser.open_dead_ms", 45, {-1, 2000}},
+      {"dispenser.close_dead_ms", 10, {-0.5, 1001}},
+      {"dispenser.lag_ms", 0, {-1, 5000}},
   };
   const std::vector<std::string> names = plant_param_names();
   for (const Case& c : cases) {

@@ -37,6 +37,8 @@ struct PlantParam {
    [](PlantParams& p, double v) { p.axis.key = static_cast<SwitchFault>(static_cast<uint8_t>(v)); }}
 #define AUTOSEAL_SWITCH(key, lo, hi) \
   {"switch." #key, lo, hi, false, [](PlantParams& p, double v) { p.switches.key = v; }}
+#define AUTOSEAL_DISPENSER(key, lo, hi) \
+  {"dispenser." #key, lo, hi, false, [](PlantParams& p, double v) { p.dispenser.key = v; }}
 #define AUTOSEAL_AXES(axis)                                                               \
   {#axis ".counts_per_rev", 1, 1e6, true,                                                \
    [](PlantParams& p, double v) { p.axis.counts_per_rev = static_cast<int>(v); }},       \
@@ -73,10 +75,15 @@ const PlantParam kPlantParams[] = {
     AUTOSEAL_SWITCH(hysteresis_mm, 0, 2),
     AUTOSEAL_SWITCH(bounce_ms, 0, 50),
     AUTOSEAL_SWITCH(repeatability_mm, 0, 0.1),
+    AUTOSEAL_DISPENSER(flow_mm3_s, 0, 10000),
+    AUTOSEAL_DISPENSER(open_dead_ms, 0, 1000),
+    AUTOSEAL_DISPENSER(close_dead_ms, 0, 1000),
+    AUTOSEAL_DISPENSER(lag_ms, 0, 1000),
 };
 
 #undef AUTOSEAL_AXES
 #undef AUTOSEAL_SWITCH
+#undef AUTOSEAL_DISPENSER
 #undef AUTOSEAL_AXIS_FAULT
 #undef AUTOSEAL_AXIS
 #undef AUTOSEAL_MOTOR

@@ -27,6 +27,7 @@
 #include <string_view>
 #include <vector>
 
+#include "autoseal/bead/dispenser.h"
 #include "autoseal/sim/limit_switch.h"
 
 namespace autoseal::sim {
@@ -80,6 +81,7 @@ struct PlantParams {
   bool limits = false;              // travel, hard stops and switches on (see the opening comment)
   SwitchParams switches;
   uint64_t seed = 1;                // the switches' trip noise and bounce
+  bead::DispenserParams dispenser;  // the material behind the valve (sealsim's bead model)
 };
 
 enum class ParamResult : uint8_t { kSet, kUnknown, kOutOfRange };
