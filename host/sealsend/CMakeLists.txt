@@ -30,11 +30,14 @@ target_link_libraries(sealsend_machine PUBLIC
   nlohmann_json::nlohmann_json)
 autoseal_warnings(sealsend_machine)
 
+# --dry-run's prediction runs the firmware core's path reference (autoseal_core, compiled for the
+# host) into host/bead's model: both sit below sealsend, neither knows of sim/.
 add_executable(sealsend
   src/main.cpp
   src/dry_run.cpp
+  src/job_prediction.cpp
 )
-target_link_libraries(sealsend PRIVATE sealsend_machine CLI11::CLI11)
+target_link_libraries(sealsend PRIVATE sealsend_machine autoseal_core autoseal_bead CLI11::CLI11)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
 # inside Boost.Asio's scheduler after inlining; only these two translation units include them.

@@ -38,7 +38,8 @@ endif()
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)
   add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp machine_cli_test.cpp)
-  target_link_libraries(sealsend_cli_tests PRIVATE autoseal_common nlohmann_json::nlohmann_json GTest::gtest_main)
+  # autoseal_sim: the benchmark's closed contour (reference_paths.h) as a job.
+  target_link_libraries(sealsend_cli_tests PRIVATE autoseal_common autoseal_sim nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(sealsend_cli_tests PRIVATE
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(sealsend_cli_tests sealsend sealsim)

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "autoseal/sim/reference_paths.h"
 #include "foreign_board.h"
 #include "sealsend_harness.h"
 
@@ -193,6 +194,77 @@ TEST(SealsendSim, TenThousandCodesExactlyOnceWithFaultsInBothDirections) {
     ASSERT_EQ(trace[i].code, codes[i]) << "index " << i;
     ASSERT_EQ(trace[i].session, trace[0].session);
   }
+}
+
+// The benchmark's closed contour, 640 codes (the 1016-code one needs 500 mm of Y travel), as a
+// CODES.txt whose path lies 20 mm inside the default travel.
+void write_contour(const std::string& path) {
+  const auto codes = sim::closed_contour(640);
+  int32_t min_x = 0, min_y = 0;
+  for (const auto& p : sim::lattice_points(codes)) {
+    min_x = std::min(min_x, p.x);
+    min_y = std::min(min_y, p.y);
+  }
+  std::ostringstream text;
+  text << "# format: autoseal-codes 1\n# step_mm: 1.25\n# start_machine_mm: " << (20 - min_x * 1.25) << " "
+       << (20 - min_y * 1.25) << "\n";
+  for (DirectionCode c : codes) text << static_cast<int>(to_value(c)) << "\n";
+  write_text(path, text.str());
+}
+
+// sealsim's "cycle time: X s (last job)".
+double cycle_time_s(const std::string& stats) {
+  const size_t at = stats.find("cycle time:");
+  return at == std::string::npos ? -1.0 : std::stod(stats.substr(at + 11));
+}
+
+TEST(SealsendSim, DryRunPredictsTheJobsTimeWithinTwoPercentOfTheRun) {
+  TempDir dir;
+  write_contour(dir.file("contour.txt"));
+  const SendResult dry = run_sealsend(dir, {"--dry-run", "--json", dir.file("contour.txt")}, seconds(20));
+  ASSERT_EQ(dry.code, 0) << dry.err;
+  nlohmann::json predicted;
+  for (const auto& e : json_lines(dry.out)) {
+    if (e.value("event", "") == "dry_run") predicted = e["predicted"];
+  }
+  ASSERT_TRUE(predicted.is_object()) << dry.out;
+  EXPECT_EQ(predicted.value("settings", ""), "the default settings");
+  EXPECT_TRUE(predicted.value("closed", false));
+  const double predicted_s = predicted.value("time_s", 0.0);
+  // The bead's figures, against nominal.
+  EXPECT_GT(predicted.value("bead_cv", 0.0), 0.0);
+  EXPECT_GT(predicted.value("bead_min_ratio", 0.0), 0.0);
+  EXPECT_LE(predicted.value("bead_min_ratio", 2.0), 1.0);
+  EXPECT_GE(predicted.value("bead_max_ratio", 0.0), 1.0);
+
+  Sealsim sim(dir, {"--speed", "20", "--seed", "3"});
+  const SendResult run = run_sealsend(dir, {"--port", sim.pty(), "--home", dir.file("contour.txt")}, seconds(120));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(run);
+  const std::string stats = sim.stop();
+  ASSERT_EQ(run.code, 0) << run.err << "\n" << stats;
+  const double real_s = cycle_time_s(stats);
+  ASSERT_GT(real_s, 10.0) << stats;
+  EXPECT_NEAR(predicted_s, real_s, 0.02 * real_s) << "predicted " << predicted_s << " s, ran " << real_s << " s";
+  std::printf("predicted %.3f s, ran %.3f s on sealsim\n", predicted_s, real_s);
+
+  // A slower cruise from a settings file (as `sealsend config save` writes one) is predicted
+  // slower; --settings without --dry-run is refused.
+  write_text(dir.file("slow.cfg"), "cruise_speed_q8 1024\n");
+  const SendResult slow = run_sealsend(dir, {"--dry-run", "--json", "--settings", dir.file("slow.cfg"),
+                                             dir.file("contour.txt")}, seconds(20));
+  ASSERT_EQ(slow.code, 0) << slow.err;
+  double slow_s = 0;
+  for (const auto& e : json_lines(slow.out)) {
+    if (e.value("event", "") == "dry_run") slow_s = e["predicted"].value("time_s", 0.0);
+  }
+  EXPECT_GT(slow_s, 1.8 * predicted_s);
+  const SendResult refused = run_sealsend(dir, {"--settings", dir.file("slow.cfg"), dir.file("contour.txt")}, seconds(10));
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_TRUE(contains(refused.err, "--settings is the prediction's")) << refused.err;
+  write_text(dir.file("bad.cfg"), "cruise_speed_q8 99999999\n");
+  const SendResult bad = run_sealsend(dir, {"--dry-run", "--settings", dir.file("bad.cfg"), dir.file("contour.txt")}, seconds(10));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(contains(bad.err, "bad.cfg:1")) << bad.err;
 }
 
 TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwice) {

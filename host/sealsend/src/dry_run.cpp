@@ -10,6 +10,7 @@
 #include "autoseal/frame.h"
 #include "autoseal/messages.h"
 #include "autoseal/sender/text_format.h"
+#include "job_prediction.h"
 
 namespace autoseal::sealsend {
 
@@ -101,6 +102,8 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
     code_bytes += n;
   }
   const uint32_t count = end - first;
+  const JobPrediction predicted = predict_job(job_codes, options.settings, bead::DispenserParams{});
+  const bead::BeadFigures& bf = predicted.bead;
 
   if (options.json) {
     nlohmann::json j = {{"event", "dry_run"},
@@ -119,6 +122,18 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
                         {"codes_frame_bytes", code_bytes},
                         {"bytes_per_code", static_cast<double>(code_bytes) / count}};
     if (options.verbose) j["frames"] = frame_lines;
+    j["predicted"] = {{"settings", options.settings_source},
+                      {"time_s", predicted.time_s},
+                      {"path_mm", predicted.path_mm},
+                      {"bead_mm_s", predicted.bead_mm_s},
+                      {"bead_cv", bf.cv},
+                      {"bead_min_ratio", bf.min_ratio},
+                      {"bead_max_ratio", bf.max_ratio},
+                      {"bead_blob_bins", bf.blobs},
+                      {"bead_gap_bins", bf.gaps},
+                      {"closed", bf.closed},
+                      {"closure_gap_mm", bf.closure_gap_mm},
+                      {"closure_excess_mm", bf.closure_excess_mm}};
     j["travel_mm"] = {geometry.travel_x_mm, geometry.travel_y_mm};
     j["start_source"] = options.start_source;
     if (start) {
@@ -174,6 +189,18 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
               "plus the controller's ACKs\n",
               frames, kMaxCodesPerFrame, code_bytes, static_cast<double>(code_bytes) / count);
   std::printf("  first frame: %s\n", first_frame_hex.c_str());
+  std::printf("  predicted:   %.2f s from START to the last code (%s: the nozzle's %u ms, then the "
+              "path reference over %.1f mm)\n",
+              predicted.time_s, options.settings_source.c_str(), options.settings.nozzle_settle_ms,
+              predicted.path_mm);
+  if (bf.any) {
+    std::printf("  bead:        volume per mm CV %.1f %%, min %.2f, max %.2f of nominal (the flow "
+                "at %.1f mm/s); %zu blob and %zu gap bins of 0.5 mm%s\n",
+                100 * bf.cv, bf.min_ratio, bf.max_ratio, predicted.bead_mm_s, bf.blobs, bf.gaps,
+                bf.closed ? sender::format("; closure: gap %.1f mm, excess %.1f mm", bf.closure_gap_mm,
+                                           bf.closure_excess_mm).c_str()
+                          : "; open path");
+  }
   for (const std::string& line : frame_lines) std::printf("  %s\n", line.c_str());
   if (exit) {
     std::fprintf(stderr, "sealsend: error: %s\n", travel_problem.c_str());

@@ -69,6 +69,7 @@ struct Options {
   std::string file;
   uint32_t resume_from = 0;
   bool dry_run = false;
+  std::string settings;  // --dry-run's settings file (`sealsend config save`)
   bool list = false;
   std::string start;  // X,Y
   bool here = false;
@@ -133,6 +134,9 @@ int usage_error(const std::string& text) {
 int run_job_command(const Options& opt) {
   using namespace autoseal;
   if (opt.list) return list_ports(opt.common.json);
+  if (!opt.settings.empty() && !opt.dry_run) {
+    return usage_error("--settings is the prediction's, with --dry-run (a job uses the controller's own)");
+  }
   if (opt.file.empty()) {
     return usage_error("a codes file or a verb is required (sealsend --help)");
   }
@@ -196,9 +200,31 @@ int run_job_command(const Options& opt) {
   }
 
   if (opt.dry_run) {
-    return sealsend::dry_run(opt.file, file,
-                             {opt.resume_from, opt.common.json, opt.common.verbose, request.start,
-                              start_source});
+    sealsend::DryRunOptions dry;
+    dry.first_index = opt.resume_from;
+    dry.json = opt.common.json;
+    dry.verbose = opt.common.verbose;
+    dry.start = request.start;
+    dry.start_source = start_source;
+    if (!opt.settings.empty()) {
+      sealsend::Reporter reporter(autoseal::sealsend::reporter_options(opt.common, false));
+      std::vector<sender::SettingAssignment> assignments;
+      if (const int rc = sealsend::check_config_file(opt.settings, reporter, &assignments); rc != 0) return rc;
+      for (const sender::SettingAssignment& a : assignments) {
+        if (!core::put_setting(&dry.settings, a.id, a.value)) {
+          return usage_error(opt.settings + ":" + std::to_string(a.line) + ": the controller refuses this value");
+        }
+      }
+      if (!core::consistent(dry.settings)) {
+        return usage_error(opt.settings + ": the settings do not go together (the geometry's counts per "
+                           "step, a speed in counts per tick, or the travel's length is out of range)");
+      }
+      dry.settings_source = opt.settings;
+    } else if (!opt.common.json) {
+      std::fprintf(stderr, "sealsend: warning: --dry-run predicts with the default settings; the "
+                           "controller's may differ (sealsend config save FILE, then --settings FILE)\n");
+    }
+    return sealsend::dry_run(opt.file, file, dry);
   }
 
   sealsend::Reporter reporter(autoseal::sealsend::reporter_options(opt.common, false));
@@ -299,7 +325,11 @@ int main(int argc, char** argv) {
   app.add_flag("--home", opt.home_first, "Home first when the controller is not homed");
   app.add_option("--park", opt.park, "X,Y: travel there (mm) after the job is done");
   app.add_flag("--dry-run", opt.dry_run,
-               "Check the file, show the travel, the start and what would be sent; no port");
+               "Check the file, show the travel, the start and what would be sent, and predict the "
+               "job's time and bead (the firmware core's path reference and valve rule); no port");
+  app.add_option("--settings", opt.settings,
+                 "With --dry-run: the controller's settings from FILE (written by `sealsend config save`) "
+                 "for the prediction, instead of the defaults");
   app.add_flag("--list", opt.list, "List serial ports (USB VID:PID, serial number, description)");
   app.add_flag("--json", c.json, "Machine-readable JSON events on stdout, one per line");
   app.add_flag("-v,--verbose", c.verbose, "Hex-dump every frame sent and received on stderr");

@@ -80,6 +80,12 @@ class PathReference {
   int32_t counts_per_step_ = 480;
 };
 
+// The valve's rule during a job: open while the path reference moves, closed in HOLD. One
+// definition for the controller and for sealsend's prediction of the bead (--dry-run).
+inline bool valve_open_for(bool holding, const PathReference& reference) {
+  return !holding && reference.moving();
+}
+
 // Position loop with velocity feedforward, velocity damping, friction feedforward and a clamped,
 // conditionally frozen integral (anti-windup).
 class AxisServo {

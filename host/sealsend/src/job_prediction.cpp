@@ -1,0 +1,58 @@
+// The job's prediction (job_prediction.h).
+#include "job_prediction.h"
+
+#include <algorithm>
+
+#include "autoseal/core/code_queue.h"
+#include "autoseal/core/motion.h"
+
+namespace autoseal::sealsend {
+
+JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::ControllerConfig& config,
+                          const bead::DispenserParams& dispenser) {
+  JobPrediction p;
+  const double mm_per_count = config.lead_um / 1000.0 / config.counts_per_rev;
+  p.bead_mm_s = config.cruise_speed_q8 / 256.0 * mm_per_count * 1000.0;
+  core::CodeQueueStorage storage{};
+  core::CodeQueue queue(storage);
+  queue.reset(0);
+  core::PathReference reference;
+  reference.reset(0, config.counts_per_step());
+  bead::Dispenser nozzle(dispenser);
+  bead::BeadProfile bead;
+  bead.start({0, 0});
+  const uint32_t end = static_cast<uint32_t>(codes.size());
+  const uint8_t ahead = config.blend ? config.max_codes_ahead : 1;
+  uint32_t queued = 0;
+  uint64_t tick = 0;
+  long x = 0, y = 0;
+  for (DirectionCode c : codes) {
+    x += delta_of(c).dx;
+    y += delta_of(c).dy;
+  }
+  p.closed = end > 0 && x == 0 && y == 0;
+  // The controller's loop, as far as the reference and the valve go: codes are there as fast as
+  // the queue takes them, done as the reference passes them (the carriage on the reference).
+  while (reference.index() < end || reference.moving()) {
+    while (queued < end && queue.push(codes[queued])) ++queued;
+    while (queue.done_index() < reference.index()) queue.pop();
+    const uint32_t available = std::min(queue.done_index() + ahead, queue.next_index());
+    if (tick >= config.nozzle_settle_ms) reference.tick(queue, available, false, config);
+    const bead::BeadPoint at{reference.position_x_counts() * mm_per_count,
+                             reference.position_y_counts() * mm_per_count};
+    bead.deposit(at, nozzle.step(core::valve_open_for(false, reference), 1.0));
+    ++tick;
+  }
+  p.time_s = static_cast<double>(tick) * core::kControlPeriodUs / 1e6;
+  p.path_mm = bead.length_mm();
+  bead.end_path();
+  // What still flows after the last code lands where the carriage stopped.
+  const bead::BeadPoint last{reference.position_x_counts() * mm_per_count,
+                             reference.position_y_counts() * mm_per_count};
+  for (int ms = 0; ms < 60'000 && nozzle.active(); ++ms) bead.deposit(last, nozzle.step(false, 1.0));
+  const double nominal = p.bead_mm_s > 0 ? dispenser.flow_mm3_s / p.bead_mm_s : 0;
+  p.bead = bead.figures(nominal, p.closed);
+  return p;
+}
+
+}  // namespace autoseal::sealsend
