@@ -255,9 +255,8 @@ int run(Options opt) {
   };
 
   sim::RunStats stats;
-  // The bead is laid at the path's cruise speed (Q8 counts per tick: counts per ms / 256).
-  const double bead_mm_s = config.controller.cruise_speed_q8 / 256.0 * config.controller.lead_um /
-                           config.controller.counts_per_rev;
+  // The bead is laid at the path's cruise speed.
+  const double bead_mm_s = core::mm_s_of_speed_q8(config.controller.cruise_speed_q8, config.controller);
   sim::BeadRecorder bead(config.plant.dispenser, bead_mm_s);
   sim::PathPlot plot;
   sim::ContourTracker contour;

@@ -12,7 +12,7 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
                           const bead::DispenserParams& dispenser) {
   JobPrediction p;
   const double mm_per_count = config.lead_um / 1000.0 / config.counts_per_rev;
-  p.bead_mm_s = config.cruise_speed_q8 / 256.0 * mm_per_count * 1000.0;
+  p.bead_mm_s = core::mm_s_of_speed_q8(config.cruise_speed_q8, config);
   core::CodeQueueStorage storage{};
   core::CodeQueue queue(storage);
   queue.reset(0);

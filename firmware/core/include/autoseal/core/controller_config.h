@@ -45,6 +45,11 @@ constexpr int32_t kMaxSpeedQ8 = 64 * 256;
 constexpr uint32_t speed_q8_of_mm_s(uint16_t mm_s, const ControllerConfig& c) {
   return static_cast<uint32_t>(mm_s) * c.counts_per_rev * 256u / c.lead_um;
 }
+// The other way, for the host only (sealsim's bead, sealsend's prediction; the AVR's double is a
+// 32-bit float): a speed in Q8 counts per tick as mm/s, counts per ms times um per count.
+constexpr double mm_s_of_speed_q8(int32_t speed_q8, const ControllerConfig& c) {
+  return static_cast<double>(speed_q8) / 256.0 * c.lead_um / c.counts_per_rev;
+}
 // A length in mm (travel plus the homing margin) as counts stays far inside int32_t: below
 // 2^30 counts, checked as mm * counts_per_rev / lead_um (counts per um) <= 2^30 / 1000.
 constexpr bool length_in_range(uint32_t mm, const ControllerConfig& c) {
