@@ -333,7 +333,7 @@ int run(Options opt) {
     stats.observe(v);
     const sim::PlotPoint at = carriage_mm();
     motion.sample(ms, at.x_mm, at.y_mm, v.state, machine->valve_open(), machine->nozzle_down());
-    bead.sample(machine->valve_open(), {at.x_mm, at.y_mm});
+    bead.sample(static_cast<double>(ms) / 1000.0, machine->valve_open(), {at.x_mm, at.y_mm});
     if (sim::in_job(v.state) && contour.active()) {
       contour.sample(at);
       stats.sample_following_error(v, config.controller.counts_per_rev /
@@ -356,7 +356,7 @@ int run(Options opt) {
         plot.planned.emplace_back();
         plot.executed.push_back({at});
         contour.start(at);
-        bead.job_started({at.x_mm, at.y_mm});
+        bead.job_started(static_cast<double>(ms) / 1000.0, {at.x_mm, at.y_mm});
       }
       if (!sim::in_job(v.state)) {
         contour.stop();

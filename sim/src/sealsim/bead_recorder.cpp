@@ -12,8 +12,9 @@ BeadRecorder::BeadRecorder(const bead::DispenserParams& dispenser, double bead_m
       nominal_mm3_per_mm_(bead_mm_s > 0 ? dispenser.flow_mm3_s / bead_mm_s : 0),
       bead_mm_s_(bead_mm_s) {}
 
-void BeadRecorder::job_started(bead::BeadPoint carriage) {
+void BeadRecorder::job_started(double t_s, bead::BeadPoint carriage) {
   bead_.start(carriage);
+  tool_speed_.start(t_s, carriage);
   start_.reset();
 }
 
@@ -26,9 +27,10 @@ void BeadRecorder::job_ended() {
   if (bead_.started()) bead_.end_path();
 }
 
-void BeadRecorder::sample(bool valve_open, bead::BeadPoint carriage) {
+void BeadRecorder::sample(double t_s, bool valve_open, bead::BeadPoint carriage) {
   const double volume = dispenser_.step(valve_open, 1.0);
   bead_.deposit(carriage, volume);
+  if (!bead_.path_ended()) tool_speed_.sample(t_s, carriage, valve_open);
 }
 
 bead::BeadFigures BeadRecorder::figures() const {
@@ -39,7 +41,7 @@ bead::BeadFigures BeadRecorder::figures() const {
 std::string BeadRecorder::stats_text() const {
   if (!bead_.started()) return "  bead:                no job\n";
   const bead::BeadFigures f = figures();
-  char buf[640];
+  char buf[1024];
   if (!f.any) {
     std::snprintf(buf, sizeof buf, "  bead:                none laid (%.1f mm of path, the valve never let material out)\n",
                   f.length_mm);
@@ -53,6 +55,18 @@ std::string BeadRecorder::stats_text() const {
       f.length_mm, f.nominal_mm3_per_mm, dispenser_.params().flow_mm3_s, bead_mm_s_, 100 * f.cv,
       f.min_ratio, f.max_ratio, f.blobs, f.gaps, bead::BeadProfile::kBinMm, bead::BeadProfile::kBlobRatio,
       bead::BeadProfile::kGapRatio);
+  const bead::ToolSpeedFigures v = tool_speed_.figures();
+  if (n > 0 && static_cast<size_t>(n) < sizeof buf) {
+    n += v.windows == 0
+             ? std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n),
+                             "  tool speed:          bead too short to judge (under %.0f mm)\n",
+                             2 * bead::ToolSpeedProfile::kTrimMm + bead::ToolSpeedProfile::kWindowMm)
+             : std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n),
+                             "  tool speed:          CV %.1f %% over %zu windows of %.0f mm (%.0f mm left out at "
+                             "each end); mean %.2f, min %.2f, max %.2f mm/s (set %.1f)\n",
+                             100 * v.cv, v.windows, bead::ToolSpeedProfile::kWindowMm,
+                             bead::ToolSpeedProfile::kTrimMm, v.mean_mm_s, v.min_mm_s, v.max_mm_s, bead_mm_s_);
+  }
   if (n > 0 && static_cast<size_t>(n) < sizeof buf) {
     if (f.closed) {
       std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n),

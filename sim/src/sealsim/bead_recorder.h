@@ -1,7 +1,7 @@
 // sealsim's bead model (--bead, --bead-plot, the stats' bead lines): the plant's dispenser
 // (host/bead's Dispenser with the config's dispenser.* parameters) fed the valve pin every
 // simulated millisecond, what leaves the nozzle deposited where the carriage is (host/bead's
-// BeadProfile). A bead starts with each job and takes what flows until the next one starts, so a
+// BeadProfile), and the carriage's speed along it (ToolSpeedProfile). A bead starts with each job and takes what flows until the next one starts, so a
 // stop's late flow lands in it; the files and the stats show the last job's bead.
 #pragma once
 
@@ -10,6 +10,7 @@
 
 #include "autoseal/bead/bead_profile.h"
 #include "autoseal/bead/dispenser.h"
+#include "autoseal/bead/tool_speed.h"
 #include "autoseal/core/motion.h"
 
 namespace autoseal::sim {
@@ -20,16 +21,17 @@ class BeadRecorder {
   // dispenser's flow over it).
   BeadRecorder(const bead::DispenserParams& dispenser, double bead_mm_s);
 
-  void job_started(bead::BeadPoint carriage);
+  void job_started(double t_s, bead::BeadPoint carriage);
   // The job's first code's start and each code's target, lattice steps: a closed path ends at
   // its start.
   void code_done(core::LatticePoint start, core::LatticePoint target);
   void job_ended();
-  // Every simulated millisecond: the valve pin and the carriage.
-  void sample(bool valve_open, bead::BeadPoint carriage);
+  // Every simulated millisecond: the time, the valve pin and the carriage.
+  void sample(double t_s, bool valve_open, bead::BeadPoint carriage);
 
   bool any_job() const { return bead_.started(); }
   bead::BeadFigures figures() const;
+  bead::ToolSpeedFigures tool_speed() const { return tool_speed_.figures(); }
   // The stats' lines ("  bead: ..."); empty before a job.
   std::string stats_text() const;
   // Throw std::runtime_error naming the file when it cannot be written. Before any job the CSV
@@ -42,6 +44,7 @@ class BeadRecorder {
   double nominal_mm3_per_mm_;
   double bead_mm_s_;
   bead::BeadProfile bead_;
+  bead::ToolSpeedProfile tool_speed_;
   std::optional<core::LatticePoint> start_;
   core::LatticePoint last_target_{0, 0};
 };
