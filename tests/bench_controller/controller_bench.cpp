@@ -2,7 +2,9 @@
 // core on the simulated plant, streamed over the protocol by the real sender library
 // (StreamSession, in simulated time), once with blended motion and once stop-and-go per code (the
 // paper's controller: each code drives the motors, stops, then the next). Prints cycle time,
-// contour error, and the ratio to the physical bound. The machine is prepared for each run as
+// contour error, and the ratio to the physical bounds: the path at the carriage's no-load speed,
+// each code's longest axis at it, and the path at the bead speed with the ramps up to it and
+// down from it at the path acceleration (issue 12's bound). The machine is prepared for each run as
 // sealsend does (the sender library's MachineSession: HOME, MOVE_TO the job's start, which
 // centres the contour in the travel); only the job itself is timed. The contour spans
 // 437.5 x 450 mm, so the table's Y travel is 500 mm unless a config file sets it.
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "autoseal/core/controller_config.h"
 #include "autoseal/sim/reference_paths.h"
 #include "autoseal/sim/sim_config.h"
 #include "autoseal/sim/sim_machine.h"
@@ -100,15 +103,21 @@ Run run(const autoseal::sim::SimConfig& config, const std::vector<autoseal::Dire
   return r;
 }
 
-void print(const char* name, const Run& r, double bound_s, double axis_bound_s) {
+struct Bounds {
+  double no_load_s;  // the path at the no-load speed
+  double axis_s;     // every code's longest axis at the no-load speed
+  double bead_s;     // the path at the bead speed, and its ramps
+};
+
+void print(const char* name, const Run& r, const Bounds& b) {
   if (!r.ok) {
     std::printf("%-22s FAILED: %s\n", name, r.error.c_str());
     return;
   }
   std::printf("%-22s cycle %8.2f s  contour max %.3f mm rms %.3f mm  end error %.3f mm  "
-              "underruns %u  cycle/bound %.2f (per-axis bound %.2f)\n",
+              "underruns %u  cycle/bound %.2f (per-axis bound %.2f, bead-speed bound %.3f)\n",
               name, r.cycle_s, r.max_contour_mm, r.rms_contour_mm, r.end_error_mm, r.underruns,
-              r.cycle_s / bound_s, r.cycle_s / axis_bound_s);
+              r.cycle_s / b.no_load_s, r.cycle_s / b.axis_s, r.cycle_s / b.bead_s);
 }
 
 }  // namespace
@@ -143,10 +152,21 @@ int main(int argc, char** argv) {
   const double bound_s = length_mm / v_nl;
   // Each axis moves at most v_nl, and every code moves some axis one full step.
   const double axis_bound_s = static_cast<double>(codes.size()) * step_mm / v_nl;
+  // The bead speed (the path's cruise speed) and the path acceleration, in mm: ramping up from
+  // rest and down to it at `a` takes v / a longer than the same stretch at v.
+  const autoseal::core::ControllerConfig& cc = config.controller;
+  const double bead_mm_s = autoseal::core::mm_s_of_speed_q8(cc.cruise_speed_q8, cc);
+  // A Q8 speed in mm/s is counts a tick; the acceleration's, counts a tick per tick: times the
+  // ticks per second it is mm/s^2.
+  const double accel_mm_s2 =
+      autoseal::core::mm_s_of_speed_q8(cc.accel_q8, cc) * (1e6 / autoseal::core::kControlPeriodUs);
+  const Bounds bounds{bound_s, axis_bound_s, length_mm / bead_mm_s + bead_mm_s / accel_mm_s2};
   std::printf("closed contour: %zu codes, %.1f mm; no-load carriage speed %.2f mm/s\n",
               codes.size(), length_mm, v_nl);
-  std::printf("physical bound (path length / no-load speed) %.2f s; per-axis bound %.2f s\n",
-              bound_s, axis_bound_s);
+  std::printf("physical bound (path length / no-load speed) %.2f s; per-axis bound %.2f s; "
+              "bead-speed bound %.2f s (path length / bead speed %.2f mm/s, plus the ramps at "
+              "%.0f mm/s^2)\n",
+              bound_s, axis_bound_s, bounds.bead_s, bead_mm_s, accel_mm_s2);
   // The contour centred in the travel: where code 0 starts, steps from machine zero.
   const auto points = autoseal::sim::lattice_points(codes);
   int min_x = 0, max_x = 0, min_y = 0, max_y = 0;
@@ -170,11 +190,11 @@ int main(int argc, char** argv) {
               (max_x - min_x) * step_mm, (max_y - min_y) * step_mm, start.x * step_mm, start.y * step_mm,
               unsigned{config.controller.travel_x_mm}, unsigned{config.controller.travel_y_mm});
   const Run blended = run(config, codes, start);
-  print("blended (autoseal)", blended, bound_s, axis_bound_s);
+  print("blended (autoseal)", blended, bounds);
   autoseal::sim::SimConfig stop_and_go = config;
   stop_and_go.controller.blend = false;
   const Run baseline = run(stop_and_go, codes, start);
-  print("stop-and-go (paper)", baseline, bound_s, axis_bound_s);
+  print("stop-and-go (paper)", baseline, bounds);
   if (blended.ok && baseline.ok) {
     std::printf("speed-up over stop-and-go: %.2fx\n", baseline.cycle_s / blended.cycle_s);
   }

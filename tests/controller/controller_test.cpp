@@ -207,6 +207,9 @@ TEST(States, PauseStopsIntoHoldAndResumeFinishesTheJob) {
   bool saw_hold = false;
   while (rig.pop(&s)) saw_hold |= s.state == ControllerState::kHold && s.hold_reason == HoldReason::kHostPause;
   EXPECT_TRUE(saw_hold) << "no unsolicited STATUS for HOLD";
+  // HOLD comes once the reference has stopped and the carriage is slower than the settle speed;
+  // the servo then closes the last counts of its smoothed reference's lead (AxisServo).
+  rig.step(100);
   const int32_t held = rig.controller().measured_x();
   const uint32_t done = rig.controller().queue().done_index();
   rig.run_until([] { return false; }, 1000);

@@ -3,6 +3,7 @@
 // net travel in one direction (far past the 2^31 / (480 * 256) = 17,476 steps a Q8 position in
 // int32_t could hold). Run under the sanitizers too (the asan preset), which trap any overflow.
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -45,8 +46,9 @@ TEST(FixedPoint, MagnitudesAreExactOrSaturatedAtInt32Min) {
   EXPECT_FALSE(core::magnitude_exceeds(0, 0));
 }
 
-// Every gain at the top of its range (ControllerParamRange), every operand at an int32_t edge:
-// the drive saturates on the error's side and nothing overflows (UBSan would stop the test).
+// Every gain at the top of its range (ControllerParamRange), every velocity and count at an
+// int32_t edge and the error at the servo's input limit (the largest a reference gives): the
+// drive saturates on the error's side and nothing overflows (UBSan would stop the test).
 TEST(FixedPoint, ServoAtItsLargestGainsAndOperandsSaturatesTheRightWay) {
   core::ControllerConfig c;
   c.ff_q8 = core::ControllerParamRange::ff_q8_max;
@@ -55,18 +57,20 @@ TEST(FixedPoint, ServoAtItsLargestGainsAndOperandsSaturatesTheRightWay) {
   c.ki_q8 = core::ControllerParamRange::ki_q8_max;
   c.integral_limit_pwm = core::ControllerParamRange::integral_limit_pwm_max;
   c.friction_ff_pwm = core::ControllerParamRange::friction_ff_pwm_max;
+  const int32_t limit = core::AxisServo::kErrorInputLimit;
   for (int32_t velocity : {kMin, -65536, 0, 65536, kMax}) {
     core::AxisServo servo;
     servo.reset(kMin);
     // The encoder leaps from one end of int32_t to the other in a tick (the count wraps).
-    const int16_t up = servo.update(kMax, velocity, kMax, c);
+    const int16_t up = servo.update(limit, velocity, kMax, c);
     EXPECT_GE(up, -core::kPwmMax);
     EXPECT_LE(up, core::kPwmMax);
-    for (int i = 0; i < 50; ++i) servo.update(kMax, 0, kMax, c);
-    EXPECT_EQ(servo.update(kMax, 0, kMax, c), core::kPwmMax) << velocity;
-    EXPECT_EQ(servo.error_q8(), kMax);
-    for (int i = 0; i < 50; ++i) servo.update(kMin, 0, kMin, c);
-    EXPECT_EQ(servo.update(kMin, 0, kMin, c), -core::kPwmMax) << velocity;
+    EXPECT_LE(std::abs(servo.lead_q8()), core::AxisServo::kLeadLimit);
+    for (int i = 0; i < 50; ++i) servo.update(limit, 0, kMax, c);
+    EXPECT_EQ(servo.update(limit, 0, kMax, c), core::kPwmMax) << velocity;
+    EXPECT_EQ(servo.error_q8(), limit - servo.lead_q8()) << "the error is the smoothed reference's";
+    for (int i = 0; i < 50; ++i) servo.update(-limit, velocity, kMin, c);
+    EXPECT_EQ(servo.update(-limit, 0, kMin, c), -core::kPwmMax) << velocity;
   }
 }
 

@@ -84,7 +84,8 @@ if(TARGET sealsend AND TARGET sealsim)
   add_executable(hil_sealsend_tests sealsend_hil_test.cpp)
   # process.h: the sender tests' child-process helper (kill and reap on every path), reused.
   target_include_directories(hil_sealsend_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sender)
-  target_link_libraries(hil_sealsend_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  # autoseal_core: the controller's defaults (max_codes_ahead) the tests reason with.
+  target_link_libraries(hil_sealsend_tests PRIVATE autoseal_core nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(hil_sealsend_tests PRIVATE SEALFW_ELF="${SEALFW_ELF}"
     SEALSEND_PATH="$<TARGET_FILE:sealsend>" SEALSIM_PATH="$<TARGET_FILE:sealsim>")
   add_dependencies(hil_sealsend_tests sealsend sealsim sealfw_image)

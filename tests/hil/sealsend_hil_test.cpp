@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "autoseal/core/controller_config.h"
 #include "sealsend_harness.h"
 
 namespace autoseal::hil {
@@ -190,13 +191,18 @@ TEST(HilSealsend, WatchdogResetMidJobIsSeenAsAControllerReset) {
   const std::string stats = sim.stop();
   ASSERT_EQ(r.code, 6) << r.err << "\n" << stats;
   EXPECT_TRUE(contains(r.err, "reset")) << r.err;
-  EXPECT_LE(summary_of(r.out).value("done_index", 0u), 120u);
+  // The image hangs in the main-loop pass after the one that completed code 119. That pass may
+  // have completed a few codes together (a carriage that cut a sharp turn of this random path
+  // reaches the next code's point first: both are done), at most the reference's codes ahead.
+  const uint32_t last_possible = 119u + core::ControllerConfig{}.max_codes_ahead;
+  EXPECT_LE(summary_of(r.out).value("done_index", 0u), last_possible + 1);
   EXPECT_TRUE(contains(stats, "hangs injected:      1")) << stats;
   EXPECT_TRUE(contains(stats, "MCU boots:           2 ")) << "the AVR watchdog reset it\n" << stats;
   EXPECT_TRUE(contains(stats, "drive at exit:       x 0, y 0")) << stats;
   const auto trace = read_trace(dir.file("trace.csv"));
   ASSERT_FALSE(trace.empty());
-  EXPECT_EQ(trace.back().index, 119u) << "the hung image executed nothing more";
+  EXPECT_GE(trace.back().index, 119u);
+  EXPECT_LE(trace.back().index, last_possible) << "the hung image executed nothing more";
 }
 
 TEST(HilSealsend, EstopMidJobIsAControllerFaultNamedEmergencyStop) {

@@ -135,6 +135,8 @@ JobResult run_job(const std::string& path, const std::vector<autoseal::Direction
 
 constexpr auto kStartTimeout = std::chrono::seconds(10);
 constexpr auto kJobTimeout = std::chrono::seconds(30);
+// The tool speed's CV along a bead, at most (percent): issue 12's bar.
+constexpr double kToolSpeedCvPercent = 3;
 
 std::vector<std::string> base_args(const std::string& trace, const std::string& link) {
   return {"--speed", std::to_string(kSpeed), "--seed", "7", "--trace", trace, "--link", link,
@@ -364,9 +366,8 @@ TEST(SealsimPty, TheBeadShowsTheDispensersOpeningDeadTimeAsAGapAtTheStart) {
     EXPECT_GT(prompt[i].ratio, 0.5) << "bin " << i;
     EXPECT_LT(late[i].ratio, 0.01) << "bin " << i;
   }
-  // Nominal is the flow over the path's cruise speed, which a straight code runs at: today's
-  // reference moves each axis at that speed, so a diagonal code gets 1/sqrt(2) of it and a code
-  // slowed for a corner more than nominal. Nearly every bin is between the two.
+  // Nominal is the flow over the path's cruise speed, which straight and diagonal codes both run
+  // at; a code slowed for a corner gets more. Nearly every bin is near nominal.
   size_t between = 0;
   for (const BeadRow& r : prompt) between += r.ratio > 0.6 && r.ratio < 1.3 ? 1u : 0u;
   EXPECT_GT(between, prompt.size() * 95 / 100);
@@ -380,6 +381,20 @@ TEST(SealsimPty, TheBeadShowsTheDispensersOpeningDeadTimeAsAGapAtTheStart) {
     return at == std::string::npos ? -1.0 : std::stod(stats.substr(at + 25));
   };
   EXPECT_GE(closure_gap(late_stats), closure_gap(prompt_stats) + 2.0) << late_stats;
+}
+
+TEST(SealsimPty, TheToolKeepsItsSpeedAlongTheBeadOnStraightAndDiagonalSides) {
+  // The closed contour's eight sides alternate straight and diagonal codes, 45 degrees apart.
+  // With the axes at the same speed on every code the diagonal sides ran sqrt(2) times as fast
+  // as the straight ones; with the axes' velocities stepping at each turn the tool surged by a
+  // tenth after it.
+  std::string stats;
+  const auto rows = bead_of_job("tool_speed", "", &stats);
+  ASSERT_GT(rows.size(), 100u) << "a bead along the contour";
+  const size_t at = stats.find("  tool speed:          CV ");
+  ASSERT_NE(at, std::string::npos) << stats;
+  const double cv_percent = std::stod(stats.substr(at + 26));
+  EXPECT_LT(cv_percent, kToolSpeedCvPercent) << stats;
 }
 
 TEST(SealsimPty, CleanExitOnSigterm) {

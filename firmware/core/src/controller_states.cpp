@@ -134,6 +134,9 @@ bool Controller::start_job(const StartMsg& start, NakReason* reason) {
   limit_checked_point_ = job_start_;
   soft_limit_index_ = UINT32_MAX;
   reset_servos(measured_x(), measured_y());
+  // The path turns at every code boundary: the servos track its reference smoothed.
+  servo_x_.smooth_reference();
+  servo_y_.smooth_reference();
   done_position_ = {0, 0};
   underruns_ = 0;
   in_underrun_ = false;

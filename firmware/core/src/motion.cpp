@@ -8,6 +8,7 @@
 #include "autoseal/core/motion.h"
 
 #include "autoseal/core/fixed_point.h"
+#include "autoseal/core/flash_table.h"
 
 namespace autoseal {
 namespace core {
@@ -40,6 +41,16 @@ constexpr bool step_deltas_match(uint8_t value) {
 }
 static_assert(step_deltas_match(0), "kStepDeltas is direction_code.h's table's deltas");
 
+// At path speed v an axis moves at v along a straight code and v/sqrt(2) along a diagonal one, so
+// a turn changes some axis's velocity by a factor times v: 45 degrees 1/sqrt(2); 90 degrees 1
+// (from a straight code) or sqrt(2) (from a diagonal one); 135 degrees 1 + 1/sqrt(2); 180 degrees
+// 2 or sqrt(2). The inverse of that factor, by the turn in steps of 45 degrees (1..4) and
+// whether the code turned from is diagonal: the path speed that changes no axis's velocity by
+// more than junction_dv is junction_dv times it. In Q7, a byte each: sqrt(2) 181 (1.4141),
+// 1 128, 1/sqrt(2) 91 (0.7109, half a percent high), 1/(1 + 1/sqrt(2)) 75 (0.5859), 1/2 64.
+const uint8_t kTurnInverseQ7[5][2] AUTOSEAL_FLASH = {
+    {0, 0}, {181, 181}, {128, 91}, {75, 75}, {64, 91}};
+
 }  // namespace
 
 __attribute__((noinline)) StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
@@ -64,14 +75,17 @@ int32_t junction_speed_limit(DirectionCode from, DirectionCode to, const Control
   if (!config.blend || from == DirectionCode::kStop || to == DirectionCode::kStop) {
     return 0;
   }
-  const StepDelta a = step_delta(from);
-  const StepDelta b = step_delta(to);
-  const int32_t change = max32(abs32(a.dx - b.dx), abs32(a.dy - b.dy));
-  if (change == 0) {
+  // The codes' values go clockwise in 45-degree steps, the odd ones diagonal: the turn between
+  // two codes is their difference modulo 8, folded to 0..4 steps of 45 degrees.
+  const uint8_t from_value = to_value(from);
+  const uint8_t k = static_cast<uint8_t>(static_cast<uint8_t>(to_value(to) - from_value) & 7u);
+  if (k == 0) {
     return config.cruise_speed_q8;
   }
-  // Each axis's delta is -1..1, so the change is 1 or 2: a shift, not a division.
-  return min32(config.cruise_speed_q8, change == 1 ? config.junction_dv_q8 : config.junction_dv_q8 >> 1);
+  const uint8_t turn = k > 4 ? static_cast<uint8_t>(8 - k) : k;
+  uint8_t inverse_q7 = 0;
+  flash_copy(&inverse_q7, &kTurnInverseQ7[turn][from_value & 1u], sizeof inverse_q7);
+  return min32(config.cruise_speed_q8, (config.junction_dv_q8 * inverse_q7) >> 7);
 }
 
 __attribute__((noinline)) void PathReference::reset(uint32_t first_index, uint16_t counts_per_step) {
@@ -86,6 +100,19 @@ __attribute__((noinline)) void PathReference::reset(uint32_t first_index, uint16
 
 int32_t PathReference::segment_length_q8(DirectionCode code) const {
   return code == DirectionCode::kStop ? 0 : counts_per_step_ * 256;
+}
+
+__attribute__((noinline)) int32_t PathReference::axis_speed(DirectionCode code) const {
+  return is_diagonal(code) ? (speed_q8_ * kInverseSqrt2Q8) >> 8 : speed_q8_;
+}
+
+// A diagonal code's path length, sqrt(2) times its axes' (181/128 of it, in unsigned arithmetic:
+// 65535 counts per step in Q8 times 181 is below 2^32).
+__attribute__((noinline)) int32_t PathReference::path_length_q8(DirectionCode code,
+                                                                int32_t axis_length_q8) {
+  return is_diagonal(code) ? static_cast<int32_t>((static_cast<uint32_t>(axis_length_q8) *
+                                                   (kInverseSqrt2Q8 * 2u)) >> 8)
+                           : axis_length_q8;
 }
 
 int32_t PathReference::position_x_counts() const {
@@ -126,7 +153,7 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
     // integers), and a boundary whose braking room alone is above that smallest square, like
     // every one after it, cannot lower it.
     uint32_t allowed2 = square_saturated(config.cruise_speed_q8);
-    int32_t distance = segment_length_q8(current) - progress_q8_;
+    int32_t distance = path_length_q8(current, segment_length_q8(current) - progress_q8_);
     DirectionCode previous = current;
     uint8_t seen = 1;
     for (uint32_t next = index_ + 1;; ++next, ++seen) {
@@ -141,15 +168,14 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
       const uint32_t reachable2 = brake > UINT32_MAX - v2 ? UINT32_MAX : v2 + brake;
       if (reachable2 < allowed2) allowed2 = reachable2;
       if (!available) break;
-      distance += segment_length_q8(following);
+      distance += path_length_q8(following, segment_length_q8(following));
       previous = following;
     }
-    int32_t allowed = static_cast<int32_t>(isqrt32(allowed2));
-    allowed = min32(allowed, config.cruise_speed_q8);
-    allowed = max32(allowed, config.min_speed_q8);
+    // allowed2 starts at the cruise speed squared, so its root is at most the cruise speed.
+    const int32_t allowed = max32(static_cast<int32_t>(isqrt32(allowed2)), config.min_speed_q8);
     speed_q8_ = min32(speed_q8_ + config.accel_q8, allowed);
   }
-  progress_q8_ += speed_q8_;
+  progress_q8_ += axis_speed(current);
   // Pass every segment the reference finished this tick (several only for zero-length stops).
   while (progress_q8_ >= segment_length_q8(current)) {
     const StepDelta d = step_delta(current);
@@ -169,6 +195,7 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
   }
   direction_x_ = step_delta(current).dx;
   direction_y_ = step_delta(current).dy;
+  axis_speed_q8_ = axis_speed(current);
   if (speed_q8_ == 0 && progress_q8_ == 0) {
     direction_x_ = 0;
     direction_y_ = 0;
@@ -180,6 +207,8 @@ __attribute__((noinline)) void AxisServo::reset(int32_t measured_counts) {
   velocity_q8_ = 0;
   integral_q8_ = 0;
   error_q8_ = 0;
+  lead_q8_ = 0;
+  smoothing_ = false;
 }
 
 int16_t AxisServo::update(int32_t error_q8, int32_t reference_velocity_q8, int32_t measured_counts,
@@ -197,17 +226,21 @@ int16_t AxisServo::update(int32_t error_q8, int32_t reference_velocity_q8, int32
   // ff products in range for every gain inside its ControllerConfig range (controller_config.h).
   const int32_t kErrorClamp = kErrorClampCounts * 256;
   const int32_t kVelocityClamp = kVelocityClampCounts * 256;
-  error_q8_ = error_q8;
+  // The servo tracks the reference smoothed (smoothed_step). Its move is clamped before it is
+  // smoothed, so the lead stays within kLeadLimit and taking it off an error within
+  // kErrorInputLimit cannot overflow (static_asserts below the class).
+  int32_t reference_velocity = clamp32(reference_velocity_q8, -kVelocityClamp, kVelocityClamp);
+  if (smoothing_) reference_velocity = smoothed_step(&lead_q8_, reference_velocity);
+  error_q8_ = error_q8 - lead_q8_;
   const int32_t error = clamp32(error_q8_, -kErrorClamp, kErrorClamp);
-  const int32_t reference_velocity = clamp32(reference_velocity_q8, -kVelocityClamp, kVelocityClamp);
-  const bool holding = reference_velocity_q8 == 0 &&
+  const bool holding = reference_velocity == 0 &&
                        !magnitude_exceeds(error, config.hold_deadband_counts * 256);
 
   int32_t out_q8 = div_pow2<8>(config.ff_q8 * reference_velocity);
   out_q8 += holding ? 0 : div_pow2<8>(config.kp_q8 * error);
   out_q8 += div_pow2<8>(config.kd_q8 * (reference_velocity - velocity_q8_));
-  if (reference_velocity_q8 > 0) out_q8 += config.friction_ff_pwm * 256;
-  if (reference_velocity_q8 < 0) out_q8 -= config.friction_ff_pwm * 256;
+  if (reference_velocity > 0) out_q8 += config.friction_ff_pwm * 256;
+  if (reference_velocity < 0) out_q8 -= config.friction_ff_pwm * 256;
 
   const int32_t limit_q8 = static_cast<int32_t>(kPwmMax) * 256;
   const int32_t unclamped = out_q8 + integral_q8_;

@@ -32,23 +32,29 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
   }
   p.closed = end > 0 && x == 0 && y == 0;
   // The controller's loop, as far as the reference and the valve go: codes are there as fast as
-  // the queue takes them, done as the reference passes them (the carriage on the reference).
-  while (reference.index() < end || reference.moving()) {
+  // the queue takes them, done as the reference passes them, and the carriage on the servos'
+  // smoothed reference (smoothed_step, each axis's lead over it kept here as the servo keeps it).
+  int32_t lead_x = 0, lead_y = 0;
+  const auto caught_up = [&] { return ((lead_x | lead_y) & ~core::AxisServo::kCaughtUpLeadQ8) == 0; };
+  const auto carriage = [&] {
+    return bead::BeadPoint{(reference.position_x_counts() - lead_x / 256.0) * mm_per_count,
+                           (reference.position_y_counts() - lead_y / 256.0) * mm_per_count};
+  };
+  while (reference.index() < end || reference.moving() || !caught_up()) {
     while (queued < end && queue.push(codes[queued])) ++queued;
     while (queue.done_index() < reference.index()) queue.pop();
     const uint32_t available = std::min(queue.done_index() + ahead, queue.next_index());
     if (tick >= config.nozzle_settle_ms) reference.tick(queue, available, false, config);
-    const bead::BeadPoint at{reference.position_x_counts() * mm_per_count,
-                             reference.position_y_counts() * mm_per_count};
-    bead.deposit(at, nozzle.step(core::valve_open_for(false, reference), 1.0));
+    core::smoothed_step(&lead_x, reference.velocity_x_q8());
+    core::smoothed_step(&lead_y, reference.velocity_y_q8());
+    bead.deposit(carriage(), nozzle.step(core::valve_open_for(false, reference), 1.0));
     ++tick;
   }
   p.time_s = static_cast<double>(tick) * core::kControlPeriodUs / 1e6;
   p.path_mm = bead.length_mm();
   bead.end_path();
   // What still flows after the last code lands where the carriage stopped.
-  const bead::BeadPoint last{reference.position_x_counts() * mm_per_count,
-                             reference.position_y_counts() * mm_per_count};
+  const bead::BeadPoint last = carriage();
   for (int ms = 0; ms < 60'000 && nozzle.active(); ++ms) bead.deposit(last, nozzle.step(false, 1.0));
   const double nominal = p.bead_mm_s > 0 ? dispenser.flow_mm3_s / p.bead_mm_s : 0;
   p.bead = bead.figures(nominal, p.closed);

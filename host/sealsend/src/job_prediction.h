@@ -1,9 +1,10 @@
 // What a job will do, before it runs (`sealsend --dry-run`): the firmware core's own path
 // reference (firmware/core's PathReference, compiled for the host) run tick by tick over the
 // codes, faster than real time, with the core's valve rule (valve_open_for) feeding the bead
-// model of host/bead, as sealsim's bead would get it. The carriage is taken to be on the
-// reference (it follows within a few tenths of a mm), so the time is the reference's: the
-// nozzle's settling at START, then the run to rest on the last code.
+// model of host/bead, as sealsim's bead would get it. The carriage is taken to be on the servos'
+// smoothed reference (core::smoothed_step; it follows that within a few hundredths of a mm), so
+// the time is the nozzle's settling at START, then the run until the smoothed reference rests on
+// the last code.
 #ifndef AUTOSEAL_SEALSEND_JOB_PREDICTION_H
 #define AUTOSEAL_SEALSEND_JOB_PREDICTION_H
 
@@ -19,7 +20,7 @@ namespace autoseal::sealsend {
 
 struct JobPrediction {
   double time_s = 0;        // START to the last code done
-  double path_mm = 0;       // the reference's path
+  double path_mm = 0;       // the smoothed reference's path
   double bead_mm_s = 0;     // the speed nominal is taken at (the cruise speed)
   bool closed = false;      // the codes end on their start
   bead::BeadFigures bead;
