@@ -96,7 +96,7 @@ endif()
 
 # The firmware's figures for CI (scripts/test runs it); a bench, not a test.
 add_executable(hil_figures hil_figures.cpp)
-target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_test_host)
+target_link_libraries(hil_figures PRIVATE autoseal_avr_machine autoseal_test_host autoseal_bead)
 target_compile_definitions(hil_figures PRIVATE SEALFW_ELF="${SEALFW_ELF}")
 add_dependencies(hil_figures sealfw_image)
 autoseal_warnings(hil_figures)

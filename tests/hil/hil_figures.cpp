@@ -3,7 +3,9 @@
 // and at the path's start first: control-loop pass cycles (last, max), main-loop pass and the
 // rest of a pass after the control period (max), missed ticks, encoder ISR cycles (max), CPU load
 // with both axes at no-load speed, and RAM: static data and the deepest stack (the free RAM is
-// painted before boot; its first overwritten byte marks the deepest the stack went). Not a test:
+// painted before boot; its first overwritten byte marks the deepest the stack went), and the
+// tool's speed along the bead (host/bead's ToolSpeedProfile over the plant's carriage and the
+// image's valve pin, every simulated millisecond). Not a test:
 // it prints, and exits non-zero only if the job did not run. --profile adds where the longest
 // control pass spent its own cycles, by function (the simulation runs about three times slower).
 //
@@ -15,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "autoseal/bead/tool_speed.h"
 #include "autoseal/sim/avr_machine.h"
 #include "autoseal/sim/reference_paths.h"
 #include "hil_job.h"
@@ -49,7 +52,15 @@ int main(int argc, char** argv) {
       return 1;
     }
     const auto wall_start = std::chrono::steady_clock::now();
-    const hil::JobRun run = hil::run_job(line, codes, js, 400'000);
+    autoseal::bead::ToolSpeedProfile tool_speed;
+    const auto carriage = [&m] {
+      return autoseal::bead::BeadPoint{m.plant().position_mm(Axis::kX), m.plant().position_mm(Axis::kY)};
+    };
+    tool_speed.start(0.0, carriage());  // each_ms counts from the job's start
+    const hil::JobRun run = hil::run_job(line, codes, js, 400'000, 300, [&](uint64_t ms) {
+      tool_speed.sample(static_cast<double>(ms) / 1000.0, carriage(), m.valve_open());
+    });
+    const autoseal::bead::ToolSpeedFigures tool = tool_speed.figures();
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const double sim_s = static_cast<double>(run.sim_ms) / 1000.0;
@@ -90,6 +101,10 @@ int main(int argc, char** argv) {
     std::printf("RAM:                static %u bytes, deepest stack %u bytes, never touched %u bytes "
                 "(of 8192)\n",
                 ram.static_bytes, ram.stack_max_bytes, ram.free_bytes);
+    std::printf("tool speed:         CV %.1f %% over %zu windows of %.0f mm of the carriage's path with "
+                "the valve open (%.0f mm left out at each end); mean %.2f, min %.2f, max %.2f mm/s\n",
+                100.0 * tool.cv, tool.windows, autoseal::bead::ToolSpeedProfile::kWindowMm,
+                autoseal::bead::ToolSpeedProfile::kTrimMm, tool.mean_mm_s, tool.min_mm_s, tool.max_mm_s);
     if (profile) {
       std::printf("longest control pass (%u cycles of its own), by function:\n", cost.loop_cycles_own_max);
       for (const FunctionCycles& f : m.longest_pass_by_function()) {

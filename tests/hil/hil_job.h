@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -148,8 +149,10 @@ struct JobRun {
 
 // Runs `codes` from `js` (a prepare_job's) through a StreamSession on `line` until it finishes
 // or `max_ms` of simulated time have passed, then `settle_ms` more so the carriage comes to rest.
+// `each_ms`, if given, is called after every simulated millisecond of the job.
 inline JobRun run_job(AvrLine& line, const std::vector<DirectionCode>& codes, const JobStart& js,
-                      uint64_t max_ms, uint32_t settle_ms = 300) {
+                      uint64_t max_ms, uint32_t settle_ms = 300,
+                      const std::function<void(uint64_t ms)>& each_ms = {}) {
   JobRun run;
   line.executed.clear();
   sender::testing::RecordingObserver observer;
@@ -157,7 +160,7 @@ inline JobRun run_job(AvrLine& line, const std::vector<DirectionCode>& codes, co
   sender::StreamSession session(sender::Job{codes, 0, step_mm, js.start.x, js.start.y},
                                 job_options(js), line, observer);
   const uint64_t start = line.machine().elapsed_ms();
-  line.run(session, max_ms);
+  line.run(session, max_ms, each_ms);
   run.outcome = session.outcome();
   run.stats = session.stats();
   run.done = session.finished() && session.outcome().code == sender::ExitCode::kDone;
