@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -74,6 +75,33 @@ TEST(PathReference, AStaircaseOf45DegreeTurnsRunsAtTheCruiseSpeed) {
     if (t.index >= 6 && t.index < 54) lowest = std::min(lowest, t.speed);
   }
   EXPECT_NEAR(lowest, config.cruise_speed_q8 / 256.0, 0.01 * config.cruise_speed_q8 / 256.0);
+}
+
+TEST(PathReference, ADiagonalCodeOfTheLargestStepKeepsItsLengthInTheLookahead) {
+  // 65535 counts per step (HELLO's field at its top): a diagonal code's path length in Q8 is
+  // 181/128 of 2^24 counts, whose product with 181 needs every bit of 32.
+  CodeQueueStorage storage{};
+  CodeQueue queue(storage);
+  queue.reset(0);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(queue.push(D::kNorthEast));
+  const ControllerConfig config;
+  PathReference reference;
+  reference.reset(0, 65535);
+  int32_t top = 0;
+  bool slowed_before_the_end = false;
+  for (int i = 0; i < 2'000'000 && reference.index() < 3; ++i) {
+    reference.tick(queue, 3, false, config);
+    top = std::max(top, reference.speed_q8());
+    // Braking from cruise takes under 300 counts of each axis: no slower than cruise until
+    // the last thousand counts before the end.
+    const int32_t to_end = 3 * 65535 - reference.position_x_counts();
+    if (top == config.cruise_speed_q8 && to_end > 1000 && reference.speed_q8() < top) {
+      slowed_before_the_end = true;
+    }
+  }
+  EXPECT_EQ(reference.index(), 3u);
+  EXPECT_EQ(top, config.cruise_speed_q8);
+  EXPECT_FALSE(slowed_before_the_end);
 }
 
 TEST(PathReference, EachTurnIsLimitedByTheAxisWhoseVelocityChangesMost) {

@@ -111,7 +111,7 @@ __attribute__((noinline)) int32_t PathReference::axis_speed(DirectionCode code) 
 __attribute__((noinline)) int32_t PathReference::path_length_q8(DirectionCode code,
                                                                 int32_t axis_length_q8) {
   return is_diagonal(code) ? static_cast<int32_t>((static_cast<uint32_t>(axis_length_q8) *
-                                                   (kInverseSqrt2Q8 * 2u)) >> 8)
+                                                   static_cast<uint32_t>(kInverseSqrt2Q8)) >> 7)
                            : axis_length_q8;
 }
 
