@@ -1,8 +1,9 @@
 // sealsim's bead model (--bead, --bead-plot, the stats' bead lines): the plant's dispenser
 // (host/bead's Dispenser with the config's dispenser.* parameters) fed the valve pin every
 // simulated millisecond, what leaves the nozzle deposited where the carriage is (host/bead's
-// BeadProfile), and the carriage's speed along it (ToolSpeedProfile). A bead starts with each job and takes what flows until the next one starts, so a
-// stop's late flow lands in it; the files and the stats show the last job's bead.
+// BeadProfile), and the carriage's speed along it (ToolSpeedProfile). A bead starts with each
+// job and takes what flows until the next one starts, so a stop's late flow lands in it; the
+// files and the stats show the last job's bead.
 #pragma once
 
 #include <optional>
@@ -31,7 +32,6 @@ class BeadRecorder {
 
   bool any_job() const { return bead_.started(); }
   bead::BeadFigures figures() const;
-  bead::ToolSpeedFigures tool_speed() const { return tool_speed_.figures(); }
   // The stats' lines ("  bead: ..."); empty before a job.
   std::string stats_text() const;
   // Throw std::runtime_error naming the file when it cannot be written. Before any job the CSV

@@ -27,7 +27,6 @@ class ToolSpeedProfile {
   void start(double t_s, BeadPoint at);
   // The carriage at `at` at time `t_s` (later than the last call's); `laying`: the valve is open.
   void sample(double t_s, BeadPoint at, bool laying);
-  bool started() const { return !samples_.empty(); }
   ToolSpeedFigures figures() const;
 
  private:
