@@ -175,7 +175,8 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
     const int32_t allowed = max32(static_cast<int32_t>(isqrt32(allowed2)), config.min_speed_q8);
     speed_q8_ = min32(speed_q8_ + config.accel_q8, allowed);
   }
-  progress_q8_ += axis_speed(current);
+  axis_speed_q8_ = axis_speed(current);
+  progress_q8_ += axis_speed_q8_;
   // Pass every segment the reference finished this tick (several only for zero-length stops).
   while (progress_q8_ >= segment_length_q8(current)) {
     const StepDelta d = step_delta(current);
@@ -192,10 +193,10 @@ __attribute__((noinline, noclone)) void PathReference::tick(const CodeQueue& que
       return;
     }
     current = queue.at(index_);
+    axis_speed_q8_ = axis_speed(current);
   }
   direction_x_ = step_delta(current).dx;
   direction_y_ = step_delta(current).dy;
-  axis_speed_q8_ = axis_speed(current);
   if (speed_q8_ == 0 && progress_q8_ == 0) {
     direction_x_ = 0;
     direction_y_ = 0;
