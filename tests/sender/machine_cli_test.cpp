@@ -20,7 +20,6 @@
 #include <thread>
 #include <vector>
 
-#include "autoseal/controller_params.h"
 #include "sealsend_harness.h"
 
 namespace autoseal::sender::testing {
@@ -97,14 +96,12 @@ nlohmann::json event_of(const std::string& out, const std::string& name) {
   return {};
 }
 
-// A blended code is done once the carriage has reached its target or is at most the completion
-// tolerance short of it (the default tolerance_counts at the default counts per mm: 0.0625 mm), so
-// that is how far the trace's carriage position, taken when the code completes, may lie from the
-// code's lattice point; the carriage itself goes on through the point.
-#define AUTOSEAL_DEFAULT_OF(type, name, value, lo, hi, meaning) constexpr double k_##name = value;
-AUTOSEAL_CONTROLLER_PARAMS(AUTOSEAL_DEFAULT_OF)
-#undef AUTOSEAL_DEFAULT_OF
-constexpr double kCompletionToleranceMm = k_tolerance_counts / (k_counts_per_rev / (k_lead_um / 1000.0));
+// A blended code is done once the carriage has reached its target or a later one (controller
+// code_completion.cpp), so the trace's carriage position, taken when a code completes, lies near
+// its lattice point. Where the path turns at a job's first code, after the start from rest, the
+// servos' smoothed reference rounds the turn and the carriage passes about 0.07 mm short of the
+// point (sealsim's contour error; the bound is 0.5 mm): that code is checked within this.
+constexpr double kRoundedTurnToleranceMm = 0.1;
 
 // dx, dy of each code value (direction_code.h).
 constexpr int kDx[9] = {0, -1, 0, 1, 1, 1, 0, -1, -1};
@@ -395,9 +392,10 @@ TEST(SealsendMachineSim, AJobWithStartStartsExactlyThere) {
   for (const CarriageSample& c : running) {
     if (c.t_s <= trace[1].t_s) first_two_codes.push_back(c);
   }
-  EXPECT_LE(closest_approach_mm(first_two_codes, 100.0 + 1.25 * kDx[codes[0]], 50.0 + 1.25 * kDy[codes[0]]), 0.1);
-  EXPECT_NEAR(trace[0].x_mm, 100.0 + 1.25 * kDx[codes[0]], 0.1);
-  EXPECT_NEAR(trace[0].y_mm, 50.0 + 1.25 * kDy[codes[0]], 0.1);
+  EXPECT_LE(closest_approach_mm(first_two_codes, 100.0 + 1.25 * kDx[codes[0]], 50.0 + 1.25 * kDy[codes[0]]),
+            kRoundedTurnToleranceMm);
+  EXPECT_NEAR(trace[0].x_mm, 100.0 + 1.25 * kDx[codes[0]], kRoundedTurnToleranceMm);
+  EXPECT_NEAR(trace[0].y_mm, 50.0 + 1.25 * kDy[codes[0]], kRoundedTurnToleranceMm);
 }
 
 TEST(SealsendMachineSim, ResumeFromAfterAnAbortContinuesFromCodeNsPosition) {
@@ -427,8 +425,9 @@ TEST(SealsendMachineSim, ResumeFromAfterAnAbortContinuesFromCodeNsPosition) {
   ASSERT_NE(resumed, trace.end());
   EXPECT_EQ(resumed->target_x_steps, x + kDx[codes[done]]);
   EXPECT_EQ(resumed->target_y_steps, y + kDy[codes[done]]);
-  EXPECT_NEAR(resumed->x_mm, (x + kDx[codes[done]]) * 1.25, kCompletionToleranceMm);
-  EXPECT_NEAR(resumed->y_mm, (y + kDy[codes[done]]) * 1.25, kCompletionToleranceMm);
+  // The resumed job starts from rest at code N's start, so its first code is a first code.
+  EXPECT_NEAR(resumed->x_mm, (x + kDx[codes[done]]) * 1.25, kRoundedTurnToleranceMm);
+  EXPECT_NEAR(resumed->y_mm, (y + kDy[codes[done]]) * 1.25, kRoundedTurnToleranceMm);
   expect_each_index_once(read_trace(dir.file("trace.csv")), codes);
 }
 
