@@ -2,6 +2,7 @@
 // core (firmware/core) runs behind the ATmega2560 board, one main loop, interrupts only for bytes,
 // encoder edges and the control tick.
 #include <avr/interrupt.h>
+#include <avr/pgmspace.h>
 #include <string.h>
 
 #include "autoseal/core/board.h"
@@ -26,9 +27,19 @@ autoseal::core::ResetCarry g_reset_carry __attribute__((section(".noinit")));
 constexpr autoseal::core::ControllerConfig kConfig{};
 // Zero-initialized (.bss): not part of the controller's initial image in flash.
 autoseal::core::ControllerStorage g_controller_storage;
-// Initialized at compile time (constexpr constructor, rings at namespace scope): no start-up code.
-autoseal::core::Controller g_controller(mega2560::g_serial_rx, mega2560::g_serial_tx,
-                                        g_controller_storage, kConfig);
+// The controller's head, computed at compile time and kept in flash; main() copies it into the
+// controller before anything else. Only the head: the controller's ResetState is all zero, and
+// an initial image of the whole object (.data) would carry its ~300 zero bytes in flash too.
+constexpr autoseal::core::ControllerHead kControllerHead PROGMEM(
+    mega2560::g_serial_rx, mega2560::g_serial_tx, g_controller_storage, kConfig);
+// The controller's bytes, all zero at start-up (.bss: the slot's initializer is a zero byte).
+union ControllerSlot {
+  constexpr ControllerSlot() : blank() {}
+  uint8_t blank;
+  autoseal::core::Controller controller;
+};
+ControllerSlot g_controller_slot;
+autoseal::core::Controller& g_controller = g_controller_slot.controller;
 
 // Little-endian; shifts by a constant, as a shift by a variable is a bit-by-bit loop on the AVR.
 __attribute__((noinline)) void probe_put(size_t at, uint32_t value, uint8_t bytes) {
@@ -77,6 +88,8 @@ extern "C" __attribute__((noinline, used)) bool sealfw_control_pass() {
 }
 
 int main() {
+  autoseal::core::ControllerHead& head = g_controller;
+  memcpy_P(&head, &kControllerHead, sizeof head);
   g_board.init();
   g_controller.set_code_done_observer(&record_code_done, nullptr);
   g_controller.use_reset_carry(&g_reset_carry);

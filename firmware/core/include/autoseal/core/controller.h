@@ -238,13 +238,18 @@ struct ControllerStorage {
   StatusMsg status;
 };
 
-class Controller : private ResetState {
+// The controller's state that a reset keeps or that boot() sets itself: its links to the serial
+// rings and its buffers, the settings and their caches, the reset carry, the observer. Built by
+// the controller's constructor, or at compile time on its own: the AVR keeps that image in flash
+// and copies it into a controller left all zero (.bss) at start-up, so that its ResetState
+// carries no initial image; its carry_ points into the image, so that board sets its own
+// (Controller::use_reset_carry). Members for the Controller only (protected).
+class ControllerHead {
  public:
-  // constexpr so a controller at namespace scope (the firmware's) is initialized at compile time:
-  // no start-up code storing every member (~900 bytes of the AVR image).
   // `config` is the image's defaults: what the settings are when the EEPROM holds none.
-  constexpr Controller(SerialRx& rx, SerialTx& tx, ControllerStorage& storage,
-                       const ControllerConfig& config)
+  // constexpr so that the head is computed at compile time, the machine units included.
+  constexpr ControllerHead(SerialRx& rx, SerialTx& tx, ControllerStorage& storage,
+                           const ControllerConfig& config)
       : rx_(rx),
         tx_(tx),
         config_(config),
@@ -265,6 +270,75 @@ class Controller : private ResetState {
       kSettingsHeaderSize + 4 * static_cast<uint16_t>(kSettingsCount) + 2;
   static constexpr uint8_t kSettingsMagic0 = 'A';
   static constexpr uint8_t kSettingsMagic1 = 'S';
+
+ protected:
+  // Every cache computed from config_ (counts and ticks from the settings' units), here only, so
+  // the constructor and every settings change (load_settings, SET_SETTING) agree. A division
+  // costs ~600 AVR cycles: never per tick. Times in ms are ticks as they are (kControlPeriodUs
+  // is 1000, static_asserted in controller_config.h).
+  constexpr void derive_config() {
+    derive_ticks();
+    derive_machine_units(config_, &units_);
+    units_step_ = kMachineUnitsSteps;
+  }
+  // The caches but the machine units: a division or two.
+  __attribute__((noinline)) constexpr void derive_ticks() {
+    counts_per_step_ = config_.counts_per_step();
+    link_timeout_ticks_ = config_.link_timeout_ms;
+    if (link_timeout_scale_q8_ != 256) {
+      link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
+    }
+  }
+
+  SerialRx& rx_;
+  SerialTx& tx_;
+  ControllerConfig config_;
+  // Caches of config_ (derive_config()).
+  uint16_t counts_per_step_ = 0;
+  // The link timeout in control ticks, stretched by the scale below (the config's other times
+  // in ms are ticks as they are).
+  uint32_t link_timeout_ticks_ = 0;
+  uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
+  MachineUnits units_ = {};
+  // A SET_SETTING's machine units: the next step to derive (kMachineUnitsSteps: none pending).
+  // service() derives them before it handles another frame, so no command sees them half done.
+  uint8_t units_step_ = kMachineUnitsSteps;
+
+  FrameDecoderCore decoder_;
+  CodeQueue queue_;
+  StatusMsg& status_snapshot_;  // ResetState's status_built_
+  PathReference reference_;
+  CodeDoneObserver observer_ = nullptr;
+  void* observer_context_ = nullptr;
+  // What boot() sets to other values than ResetState's zeros.
+  ResetCause reset_cause_ = ResetCause::kUnknown;
+  uint32_t session_id_ = 1;
+  uint32_t soft_limit_index_ = UINT32_MAX;  // ResetState's limit_checked_index_
+  uint8_t armed_limits_ = 0x0F;
+  bool hello_pending_ = false;
+
+  // Settings.
+  SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
+  bool settings_unsaved_ = false;
+  // A save: the image's next byte to write (kSettingsImageSize: none under way), and the CRC of
+  // the bytes before it. The image is serialized from config_ on the fly, never held in RAM.
+  uint16_t save_offset_ = kSettingsImageSize;
+  uint16_t save_crc_ = 0;
+
+  // Reset carry.
+  ResetCarry own_carry_ = {0, 0, 0};
+  ResetCarry* carry_ = &own_carry_;
+  uint32_t previous_session_id_ = 0;
+  uint32_t previous_done_index_ = 0;
+};
+
+class Controller : private ResetState, public ControllerHead {
+ public:
+  // constexpr so a controller at namespace scope is initialized at compile time: no start-up
+  // code storing every member (~900 bytes of the AVR image). ResetState starts all zero.
+  constexpr Controller(SerialRx& rx, SerialTx& tx, ControllerStorage& storage,
+                       const ControllerConfig& config)
+      : ResetState(), ControllerHead(rx, tx, storage, config) {}
 
   // Boot: the settings from the EEPROM image (kSettingsImageSize bytes), or the defaults when it
   // is blank (its first two bytes 0xFF) or corrupt (magic, version, count, CRC, or a value out
@@ -368,24 +442,6 @@ class Controller : private ResetState {
   // they did, so the machine is not homed any more.
   void on_geometry_changed();
 
-  // Every cache computed from config_ (counts and ticks from the settings' units), here only, so
-  // the constructor and every settings change (load_settings, SET_SETTING) agree. A division
-  // costs ~600 AVR cycles: never per tick. Times in ms are ticks as they are (kControlPeriodUs
-  // is 1000, static_asserted in controller_config.h).
-  constexpr void derive_config() {
-    derive_ticks();
-    derive_machine_units(config_, &units_);
-    units_step_ = kMachineUnitsSteps;
-  }
-  // The caches but the machine units: a division or two.
-  __attribute__((noinline)) constexpr void derive_ticks() {
-    counts_per_step_ = config_.counts_per_step();
-    link_timeout_ticks_ = config_.link_timeout_ms;
-    if (link_timeout_scale_q8_ != 256) {
-      link_timeout_ticks_ = link_timeout_ticks_ * link_timeout_scale_q8_ / 256u;
-    }
-  }
-
   bool start_job(const StartMsg& start, NakReason* reason);
   void end_job();
   // PAUSE, RESUME and ABORT, from the host or the operator's buttons.
@@ -448,47 +504,7 @@ class Controller : private ResetState {
   void send(const Message& message);
   void send_frame(uint8_t type, const uint8_t* body, size_t body_size, bool valid);
 
-  SerialRx& rx_;
-  SerialTx& tx_;
-  ControllerConfig config_;
-  // Caches of config_ (derive_config()).
-  uint16_t counts_per_step_ = 0;
-  // The link timeout in control ticks, stretched by the scale below (the config's other times
-  // in ms are ticks as they are).
-  uint32_t link_timeout_ticks_ = 0;
-  uint16_t link_timeout_scale_q8_ = 256;  // set_link_timeout_scale_q8
-  MachineUnits units_ = {};
-  // A SET_SETTING's machine units: the next step to derive (kMachineUnitsSteps: none pending).
-  // service() derives them before it handles another frame, so no command sees them half done.
-  uint8_t units_step_ = kMachineUnitsSteps;
-
-  FrameDecoderCore decoder_;
-  CodeQueue queue_;
-  StatusMsg& status_snapshot_;  // ResetState's status_built_
-  PathReference reference_;
-  CodeDoneObserver observer_ = nullptr;
-  void* observer_context_ = nullptr;
-  // What boot() sets to other values than ResetState's zeros.
-  ResetCause reset_cause_ = ResetCause::kUnknown;
-  uint32_t session_id_ = 1;
-  uint32_t soft_limit_index_ = UINT32_MAX;  // ResetState's limit_checked_index_
-  uint8_t armed_limits_ = 0x0F;
-  bool hello_pending_ = false;
-
-  // Settings.
-  SettingsOrigin settings_origin_ = SettingsOrigin::kDefaultsBlank;
-  bool settings_unsaved_ = false;
-  // A save: the image's next byte to write (kSettingsImageSize: none under way), and the CRC of
-  // the bytes before it. The image is serialized from config_ on the fly, never held in RAM.
-  uint16_t save_offset_ = kSettingsImageSize;
-  uint16_t save_crc_ = 0;
-
-  // Reset carry.
   void save_carry();
-  ResetCarry own_carry_ = {0, 0, 0};
-  ResetCarry* carry_ = &own_carry_;
-  uint32_t previous_session_id_ = 0;
-  uint32_t previous_done_index_ = 0;
 };
 
 }  // namespace core
