@@ -322,6 +322,31 @@ TEST(Jog, RelativeAndContinuousStopInsideTheTravelWhenHomed) {
   EXPECT_LT(rig.controller().machine_y_counts(), u.travel_y_counts);
 }
 
+
+// A homed carriage may rest up to the completion tolerance outside an edge of the travel (a
+// move to the edge lands within it). A step jog along the other axis is still taken: only the
+// axes a step jog moves are checked against the travel.
+TEST(Jog, AStepAlongOneAxisIsTakenWhileTheOtherRestsJustOutsideTheTravel) {
+  Homed h;
+  Rig& rig = h.rig;
+  ASSERT_TRUE(rig.move_to(0, 3840)) << rig.describe();
+  // Push the carriage a few counts past X's edge, motors off, and let it come to rest.
+  sim::Plant& plant = rig.machine.plant();
+  for (int ms = 0; ms < 400 && rig.controller().machine_x_counts() > -4; ++ms) {
+    plant.set_drive(sim::Axis::kX, -60);
+    plant.advance(0.001);
+    rig.step();
+  }
+  rig.step(200);
+  const int32_t x = rig.controller().machine_x_counts();
+  ASSERT_LT(x, 0);
+  ASSERT_GE(x, -rig.controller().config().tolerance_counts);
+  ASSERT_EQ(rig.ack(rig.send(JogMsg{0, 480, 0, 0})).state, ControllerState::kJogging);
+  ASSERT_TRUE(rig.run_until([&] { return rig.state() == ControllerState::kIdle; }, 3000));
+  EXPECT_NEAR(rig.controller().machine_y_counts(), 3840 + 480, 24);
+  // A step jog that would end outside on the axis it moves is still refused.
+  EXPECT_EQ(rig.nak(rig.send(JogMsg{-100, 0, 0, 0})).reason, NakReason::kOutsideTravel);
+}
 }  // namespace
 }  // namespace autoseal::test
 

@@ -100,7 +100,9 @@ bool Controller::jog_target(const JogMsg& m, int32_t from_x, int32_t from_y, int
   int32_t x = from_x + dx - zero_x_;  // machine counts
   int32_t y = from_y + dy - zero_y_;
   if (homed()) {
-    if (m.continuous == 0 && !inside_travel(x, y, false)) return false;
+    // A step is checked on the axes it moves: the other may rest a count outside an edge, within
+    // the tolerance a move to the edge lands in, and the clamp below takes it inside.
+    if (m.continuous == 0 && !inside_travel(dx != 0 ? x : 0, dy != 0 ? y : 0, false)) return false;
     x = clamp32(x, 0, units_.travel_x_counts);
     y = clamp32(y, 0, units_.travel_y_counts);
   }
