@@ -6,6 +6,8 @@ find_package(Boost REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+# The job log's SHA-256 of the codes file (OpenSSL's EVP API).
+pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 
 # Finding, choosing and configuring the port: a library of its own, so that tests can check how
 # `--port auto` chooses without a USB device.
@@ -31,13 +33,16 @@ target_link_libraries(sealsend_machine PUBLIC
 autoseal_warnings(sealsend_machine)
 
 # --dry-run's prediction runs the firmware core's path reference (autoseal_core, compiled for the
-# host) into host/bead's model: both sit below sealsend, neither knows of sim/.
+# host) into host/bead's model: both sit below sealsend, neither knows of sim/. The job log's
+# record carries the same prediction, with the controller's settings.
 add_executable(sealsend
   src/main.cpp
   src/dry_run.cpp
+  src/job_log.cpp
   src/job_prediction.cpp
 )
-target_link_libraries(sealsend PRIVATE sealsend_machine autoseal_core autoseal_bead CLI11::CLI11)
+target_link_libraries(sealsend PRIVATE sealsend_machine autoseal_core autoseal_bead CLI11::CLI11
+  PkgConfig::LIBCRYPTO)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
 # inside Boost.Asio's scheduler after inlining; only these two translation units include them.

@@ -113,7 +113,8 @@ void print_over_pty(double speed) {
     if (text.find('\n') != std::string::npos) pty = text.substr(0, text.find('\n'));
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  testing::Child send({SEALSEND_PATH, "--port", pty, "--json", "--home", (dir / "job.txt").string()},
+  // --no-job-log: a benchmark's job is no part's, and the user's own job log is no place for it.
+  testing::Child send({SEALSEND_PATH, "--port", pty, "--json", "--home", "--no-job-log", (dir / "job.txt").string()},
                       (dir / "send.out").string(), (dir / "send.err").string());
   const auto rc = send.wait(std::chrono::minutes(20));
   sim.signal(SIGTERM);

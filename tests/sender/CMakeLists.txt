@@ -37,7 +37,7 @@ endif()
 # Integration: the sealsend program against sealsim over a real pty (and against nothing).
 if(TARGET sealsend AND TARGET sealsim)
   find_package(nlohmann_json REQUIRED)
-  add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp machine_cli_test.cpp)
+  add_executable(sealsend_cli_tests sealsend_cli_test.cpp port_reopen_test.cpp machine_cli_test.cpp job_log_test.cpp)
   # autoseal_sim: the benchmark's closed contour (reference_paths.h) as a job.
   target_link_libraries(sealsend_cli_tests PRIVATE autoseal_common autoseal_sim nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(sealsend_cli_tests PRIVATE

@@ -261,7 +261,9 @@ CodesFile parse_codes_file(std::string_view text, std::string_view file_name) {
   return out;
 }
 
-CodesFile read_codes_file(const std::filesystem::path& path) {
+CodesFile read_codes_file(const std::filesystem::path& path) { return read_codes_file(path, nullptr); }
+
+CodesFile read_codes_file(const std::filesystem::path& path, std::string* bytes) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw CodesFileError(path.string(), 0, 0, "is a directory, expected a codes file");
@@ -288,7 +290,9 @@ CodesFile read_codes_file(const std::filesystem::path& path) {
     const std::size_t column = at - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
     throw CodesFileError(path.string(), line, column, "expected a direction code 0..8, found a NUL byte (binary file?)");
   }
-  return parse_codes_file(text, path.string());
+  CodesFile file = parse_codes_file(text, path.string());
+  if (bytes != nullptr) *bytes = std::move(text);
+  return file;
 }
 
 std::string format_codes_file(const CodesFile& file) {

@@ -122,18 +122,7 @@ int dry_run(const std::string& file_name, const CodesFile& file, const DryRunOpt
                         {"codes_frame_bytes", code_bytes},
                         {"bytes_per_code", static_cast<double>(code_bytes) / count}};
     if (options.verbose) j["frames"] = frame_lines;
-    j["predicted"] = {{"settings", options.settings_source},
-                      {"time_s", predicted.time_s},
-                      {"path_mm", predicted.path_mm},
-                      {"bead_mm_s", predicted.bead_mm_s},
-                      {"bead_cv", bf.cv},
-                      {"bead_min_ratio", bf.min_ratio},
-                      {"bead_max_ratio", bf.max_ratio},
-                      {"bead_blob_bins", bf.blobs},
-                      {"bead_gap_bins", bf.gaps},
-                      {"closed", bf.closed},
-                      {"closure_gap_mm", bf.closure_gap_mm},
-                      {"closure_excess_mm", bf.closure_excess_mm}};
+    j["predicted"] = prediction_json(predicted, options.settings_source);
     j["travel_mm"] = {geometry.travel_x_mm, geometry.travel_y_mm};
     j["start_source"] = options.start_source;
     if (start) {

@@ -2,6 +2,7 @@
 #include "job_prediction.h"
 
 #include <algorithm>
+#include <string>
 
 #include "autoseal/core/code_queue.h"
 #include "autoseal/core/motion.h"
@@ -59,6 +60,48 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
   const double nominal = p.bead_mm_s > 0 ? dispenser.flow_mm3_s / p.bead_mm_s : 0;
   p.bead = bead.figures(nominal, p.closed);
   return p;
+}
+
+std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::optional<int32_t>>& settings,
+                                                         std::string* problem) {
+  if (settings.empty()) {
+    *problem = "the controller's settings were not read (its list differs from this sealsend's, or "
+               "the link failed before the job)";
+    return std::nullopt;
+  }
+  core::ControllerConfig config;
+  for (size_t id = 0; id < settings.size(); ++id) {
+    if (!settings[id]) {
+      *problem = "the controller did not answer for setting " + std::to_string(id);
+      return std::nullopt;
+    }
+    if (!core::put_setting(&config, static_cast<uint8_t>(id), *settings[id])) {
+      *problem = "the controller's setting " + std::to_string(id) + " = " + std::to_string(*settings[id]) +
+                 " is outside this sealsend's range for it";
+      return std::nullopt;
+    }
+  }
+  if (!core::consistent(config)) {
+    *problem = "the controller's settings do not go together for this sealsend's path reference";
+    return std::nullopt;
+  }
+  return config;
+}
+
+nlohmann::json prediction_json(const JobPrediction& p, const std::string& settings) {
+  const bead::BeadFigures& bf = p.bead;
+  return {{"settings", settings},
+          {"time_s", p.time_s},
+          {"path_mm", p.path_mm},
+          {"bead_mm_s", p.bead_mm_s},
+          {"bead_cv", bf.cv},
+          {"bead_min_ratio", bf.min_ratio},
+          {"bead_max_ratio", bf.max_ratio},
+          {"bead_blob_bins", bf.blobs},
+          {"bead_gap_bins", bf.gaps},
+          {"closed", bf.closed},
+          {"closure_gap_mm", bf.closure_gap_mm},
+          {"closure_excess_mm", bf.closure_excess_mm}};
 }
 
 }  // namespace autoseal::sealsend

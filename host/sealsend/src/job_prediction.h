@@ -9,6 +9,9 @@
 #define AUTOSEAL_SEALSEND_JOB_PREDICTION_H
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "autoseal/bead/bead_profile.h"
@@ -30,6 +33,14 @@ struct JobPrediction {
 // (core::in_range).
 JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::ControllerConfig& config,
                           const bead::DispenserParams& dispenser);
+
+// The controller's settings as `config` reads them (by id) in a config for predict_job; nullopt
+// with the reason in *problem when one is missing, refused or the set is not consistent.
+std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::optional<int32_t>>& settings,
+                                                         std::string* problem);
+
+// The prediction's figures as --dry-run --json and the job log give them; `settings` says whose.
+nlohmann::json prediction_json(const JobPrediction& p, const std::string& settings);
 
 }  // namespace autoseal::sealsend
 

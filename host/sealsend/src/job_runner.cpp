@@ -242,13 +242,58 @@ class SessionLoop {
   bool stopping_ = false;
 };
 
+// Passes every report of a session on to the reporter, then to a watcher.
+class ObserverPair : public sender::SessionObserver {
+ public:
+  ObserverPair(sender::SessionObserver& first, sender::SessionObserver& second)
+      : first_(first), second_(second) {}
+  void on_frame_sent(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override {
+    first_.on_frame_sent(type, seq, wire);
+    second_.on_frame_sent(type, seq, wire);
+  }
+  void on_frame_received(uint8_t type, uint8_t seq, std::span<const uint8_t> wire) override {
+    first_.on_frame_received(type, seq, wire);
+    second_.on_frame_received(type, seq, wire);
+  }
+  void on_invalid_frame(const char* problem, std::span<const uint8_t> wire) override {
+    first_.on_invalid_frame(problem, wire);
+    second_.on_invalid_frame(problem, wire);
+  }
+  void on_hello(const HelloMsg& hello) override {
+    first_.on_hello(hello);
+    second_.on_hello(hello);
+  }
+  void on_status(const StatusMsg& status) override {
+    first_.on_status(status);
+    second_.on_status(status);
+  }
+  void on_progress(const sender::Progress& progress) override {
+    first_.on_progress(progress);
+    second_.on_progress(progress);
+  }
+  void on_notice(sender::Severity severity, const char* kind, const std::string& text) override {
+    first_.on_notice(severity, kind, text);
+    second_.on_notice(severity, kind, text);
+  }
+  void on_finished(const sender::Outcome& outcome) override {
+    first_.on_finished(outcome);
+    second_.on_finished(outcome);
+  }
+
+ private:
+  sender::SessionObserver& first_;
+  sender::SessionObserver& second_;
+};
+
 }  // namespace
 
 void run_job(SerialPort& port, const sender::Job& job, const sender::SessionOptions& options,
              Reporter& reporter, const RunnerOptions& runner,
              const std::function<void(const sender::StreamSession&)>& done) {
   SessionLoop<sender::StreamSession> loop(port, reporter);
-  sender::StreamSession session(job, options, loop.writer(), reporter);
+  sender::SessionObserver no_watcher;
+  ObserverPair both(reporter, runner.job_watcher != nullptr ? *runner.job_watcher : no_watcher);
+  sender::StreamSession session(job, options, loop.writer(), both);
   loop.run(
       session, runner.keyboard, "keys: p or space pauses and resumes, q aborts (so does Ctrl-C)",
       [&](std::string_view keys, sender::TimePoint now) {

@@ -18,6 +18,8 @@ namespace autoseal::sealsend {
 
 struct RunnerOptions {
   bool keyboard = false;  // read single keys from the terminal on stdin
+  // Also told everything a job's session reports, after the reporter (the job log's trace).
+  sender::SessionObserver* job_watcher = nullptr;
 };
 
 // Runs a session for `job` on `port` to its end, then calls `done` with it (for the summary).

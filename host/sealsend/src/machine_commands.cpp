@@ -457,9 +457,11 @@ int config_load_command(Machine& machine, const std::string& file) {
 // --- around a job -----------------------------------------------------------------------------------
 
 int prepare_job(Machine& machine, const std::string& file_name, const CodesFile& file,
-                const JobStartRequest& request, sender::Job* job) {
+                const JobStartRequest& request, sender::Job* job,
+                std::vector<std::optional<int32_t>>* controller_settings) {
   Reporter& out = machine.reporter();
   enum class Stage { kCheck, kHomed, kTravelled, kDone } stage = Stage::kCheck;
+  bool settings_asked = controller_settings == nullptr;
   bool aborted_stale = false;  // a job an earlier run left was aborted once
   std::optional<LocalEnding> local;
   sender::LatticePoint start{};  // where code 0 starts (--start, header) or code first (--here)
@@ -516,6 +518,15 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
   hooks.when_idle = [&](sender::MachineSession& session, sender::TimePoint now) {
     switch (stage) {
       case Stage::kCheck: {
+        if (!settings_asked) {
+          settings_asked = true;
+          if (!settings_list_mismatch(session.hello())) {
+            for (uint8_t id = 0; id < session.hello()->settings_count; ++id) {
+              session.enqueue(MachineOp::get_setting(id), now);
+            }
+            return;
+          }
+        }
         const HelloMsg& hello = *session.hello();
         const MachineGeometry g = MachineGeometry::of(hello);
         if (file.step_mm && std::fabs(*file.step_mm * 1000.0 - hello.step_um) > 0.5) {
@@ -592,6 +603,7 @@ int prepare_job(Machine& machine, const std::string& file_name, const CodesFile&
     }
   };
   const MachineRun r = machine.run(hooks);
+  if (controller_settings != nullptr && !settings_list_mismatch(r.hello)) *controller_settings = r.settings;
   if (r.outcome.code != ExitCode::kDone) return finish_verb(out, "job", r.outcome, "");
   if (local) {
     out.error(local->message);

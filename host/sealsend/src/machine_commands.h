@@ -94,9 +94,12 @@ struct JobStartRequest {
 // The job's machine work before START: connect, check the step, the start (on the lattice, said
 // when rounding moved it), the whole path inside the travel (exit 2 naming the first index that
 // leaves it), homed (or home with --home), then the travel move to where code first_index starts.
-// On success fills job->start_x_steps/start_y_steps and returns 0; else the exit code.
+// On success fills job->start_x_steps/start_y_steps and returns 0; else the exit code. With
+// `controller_settings`, also reads every setting of the controller into it (by id; empty when
+// the controller's list differs from this sealsend's), for the job log's prediction.
 int prepare_job(Machine& machine, const std::string& file_name, const CodesFile& file,
-                const JobStartRequest& request, sender::Job* job);
+                const JobStartRequest& request, sender::Job* job,
+                std::vector<std::optional<int32_t>>* controller_settings = nullptr);
 // The park move after a job that ended done.
 int park_after_job(Machine& machine, sender::MachineMm park);
 

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <random>
@@ -17,6 +19,8 @@
 #include "autoseal/sender/exit_code.h"
 #include "autoseal/sender/session.h"
 #include "dry_run.h"
+#include "job_log.h"
+#include "job_prediction.h"
 #include "job_runner.h"
 #include "machine_commands.h"
 #include "machine_open.h"
@@ -75,6 +79,8 @@ struct Options {
   bool here = false;
   bool home_first = false;
   std::string park;   // X,Y
+  std::string job_log;  // --job-log FILE; "" for the machine's default
+  bool no_job_log = false;
 };
 
 std::string quote(const std::string& s) {
@@ -131,6 +137,43 @@ int usage_error(const std::string& text) {
   return to_int(ExitCode::kUsageOrBadFile);
 }
 
+// Adds the prediction with the controller's settings to the job's record and appends it to the
+// machine's log; a problem is a warning, never a change to the job's exit code.
+void append_job_log(std::optional<nlohmann::json>& record, const std::string& path, std::string problem,
+                    const autoseal::sender::Job& job,
+                    const std::vector<std::optional<int32_t>>& controller_settings,
+                    autoseal::sealsend::Reporter& reporter) {
+  using namespace autoseal;
+  if (record && path.empty()) problem = "job log: no record written: " + problem;
+  if (record && problem.empty()) {
+    std::string why;
+    const auto config = sealsend::config_of_settings(controller_settings, &why);
+    try {
+      if (config) {
+        const std::vector<DirectionCode> codes(job.codes.begin() + job.first_index, job.codes.end());
+        (*record)["predicted"] = sealsend::prediction_json(
+            sealsend::predict_job(codes, *config, bead::DispenserParams{}), "the controller's");
+      }
+    } catch (const std::exception& e) {
+      why = std::string("the prediction failed: ") + e.what();
+    }
+    if (!(*record).contains("predicted")) {
+      (*record)["predicted"] = nullptr;
+      (*record)["predicted_unavailable"] = why;
+    }
+    try {
+      problem = sealsend::append_job_record(path, *record);
+    } catch (const std::exception& e) {  // never the job's exit code
+      problem = "job log " + path + " not written: " + e.what();
+    }
+    if (problem.empty()) {
+      reporter.info("job record appended to " + path);
+      return;
+    }
+  }
+  if (!problem.empty()) reporter.warning("job_log", problem);
+}
+
 int run_job_command(const Options& opt) {
   using namespace autoseal;
   if (opt.list) return list_ports(opt.common.json);
@@ -140,9 +183,13 @@ int run_job_command(const Options& opt) {
   if (opt.file.empty()) {
     return usage_error("a codes file or a verb is required (sealsend --help)");
   }
+  if (opt.dry_run && (!opt.job_log.empty() || opt.no_job_log)) {
+    return usage_error("--job-log and --no-job-log are a job's: --dry-run runs none and logs nothing");
+  }
   CodesFile file;
+  std::string codes_bytes;  // the file as read, for the job log's hash
   try {
-    file = read_codes_file(opt.file);
+    file = read_codes_file(opt.file, &codes_bytes);
   } catch (const CodesFileError& e) {
     std::fprintf(stderr, "sealsend: error: %s\n", e.what());
     if (opt.common.json) {
@@ -239,11 +286,29 @@ int run_job_command(const Options& opt) {
                 port->configured_by() + "); waiting for the controller's HELLO");
   sealsend::Machine machine(opt.common, reporter, *port, static_cast<uint8_t>(std::random_device{}()));
 
+  // The job log: this machine's file (or --job-log), and the controller's settings for the
+  // record's prediction, read before the job.
+  const bool log_job = !opt.no_job_log;
+  sealsend::JobFacts facts;
+  std::string log_path = opt.job_log;
+  std::string log_problem;
+  std::vector<std::optional<int32_t>> controller_settings;
+  if (log_job) {
+    facts.machine = sealsend::machine_identity(port->usb_serial(), port_name);
+    if (log_path.empty()) log_path = sealsend::default_job_log_path(facts.machine.name, &log_problem);
+    std::error_code ec;
+    facts.codes_path = std::filesystem::absolute(opt.file, ec).lexically_normal().string();
+    facts.codes_bytes = codes_bytes;
+    facts.file = &file;
+    facts.port = port_name;
+  }
+
   sender::Job job;
   job.codes = file.codes;
   job.first_index = opt.resume_from;
   job.step_mm = file.step_mm;
-  int exit_code = sealsend::prepare_job(machine, opt.file, file, request, &job);
+  int exit_code = sealsend::prepare_job(machine, opt.file, file, request, &job,
+                                        log_job ? &controller_settings : nullptr);
   if (exit_code != 0) {
     port.reset();
     reporter.close_output();
@@ -260,8 +325,13 @@ int run_job_command(const Options& opt) {
   // Keys only when we own the terminal: a background job reading it would be stopped (SIGTTIN).
   runner.keyboard = !opt.common.no_keys && ::isatty(STDIN_FILENO) == 1 &&
                     ::tcgetpgrp(STDIN_FILENO) == ::getpgrp();
+  sealsend::JobTrace trace;
+  if (log_job) runner.job_watcher = &trace;
+  std::optional<nlohmann::json> record;
   bool done = false;
   uint8_t next_seq = machine.next_seq();
+  facts.start = sealsend::WallClock::now();
+  const auto session_began = std::chrono::steady_clock::now();
   sealsend::run_job(*port, job, machine.stream_options(), reporter, runner,
                     [&](const sender::StreamSession& session) {
                       const sender::Outcome& o = session.outcome();
@@ -276,15 +346,27 @@ int run_job_command(const Options& opt) {
                                  quote(opt.file);
                       }
                       reporter.summary(session, resume);
+                      if (log_job) {
+                        facts.end = sealsend::WallClock::now();
+                        facts.session_s =
+                            std::chrono::duration<double>(std::chrono::steady_clock::now() - session_began).count();
+                        facts.resume_command = resume;
+                        try {
+                          record = sealsend::job_record(facts, session, trace);
+                        } catch (const std::exception& e) {
+                          log_problem = std::string("job log: no record written: ") + e.what();
+                        }
+                      }
                       exit_code = to_int(o.code);
                       done = o.code == ExitCode::kDone;
                       next_seq = session.next_seq();
                     });
   machine.note_seq(next_seq);
   if (done && request.park) exit_code = sealsend::park_after_job(machine, *request.park);
-  // The job is over and the motors are off: close the port, then wait (here only) for the reader
-  // of stdout and stderr to take the summary, or to be gone.
+  // The job is over and the motors are off: close the port, write the job's record, then wait
+  // (here only) for the reader of stdout and stderr to take the summary, or to be gone.
   port.reset();
+  if (log_job) append_job_log(record, log_path, log_problem, job, controller_settings, reporter);
   reporter.close_output();
   return exit_code;
 }
@@ -330,6 +412,11 @@ int main(int argc, char** argv) {
   app.add_option("--settings", opt.settings,
                  "With --dry-run: the controller's settings from FILE (written by `sealsend config save`) "
                  "for the prediction, instead of the defaults");
+  CLI::Option* job_log = app.add_option(
+      "--job-log", opt.job_log,
+      "FILE: append the job's record (one JSON line) here instead of the machine's own log, "
+      "$XDG_STATE_HOME/autoseal/jobs/<machine>.jsonl (else ~/.local/state/...)");
+  app.add_flag("--no-job-log", opt.no_job_log, "Write no record of the job")->excludes(job_log);
   app.add_flag("--list", opt.list, "List serial ports (USB VID:PID, serial number, description)");
   app.add_flag("--json", c.json, "Machine-readable JSON events on stdout, one per line");
   app.add_flag("-v,--verbose", c.verbose, "Hex-dump every frame sent and received on stderr");

@@ -109,6 +109,13 @@ void Reporter::error(const std::string& text) {
   output_.keep(STDERR_FILENO, options_.program + ": error: " + text + "\n");
 }
 
+void Reporter::warning(const char* kind, const std::string& text) {
+  if (options_.json) keep_event({{"event", "notice"}, {"severity", "warning"}, {"kind", kind}, {"text", text}});
+  const std::string clear = clear_bar();
+  if (!clear.empty()) output_.keep(STDOUT_FILENO, clear);
+  output_.keep(STDERR_FILENO, options_.program + ": warning: " + text + "\n");
+}
+
 void Reporter::text(const std::string& text) { output_.keep(STDOUT_FILENO, clear_bar() + text); }
 
 void Reporter::live_line(const std::string& text) {

@@ -49,6 +49,8 @@ class Reporter : public sender::SessionObserver {
   // A line for the user (info) or an error; keeps the progress bar intact.
   void info(const std::string& text);
   void error(const std::string& text);
+  // A warning that is never dropped, on stderr (with --json also a `notice` event of `kind`).
+  void warning(const char* kind, const std::string& text);
   void event(nlohmann::json j);  // --json only: adds "t" and prints one line (may be dropped)
   // A verb's result text on stdout, in order with the other output and never dropped.
   void text(const std::string& text);

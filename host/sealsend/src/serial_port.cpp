@@ -216,6 +216,11 @@ SerialPort::SerialPort(const std::string& path, uint32_t baud) : path_(path) {
 
 SerialPort::~SerialPort() { release(); }
 
+std::string SerialPort::usb_serial() const {
+  if (port_ == nullptr || sp_get_port_transport(port_) != SP_TRANSPORT_USB) return "";
+  return str_or_empty(sp_get_port_usb_serial(port_));
+}
+
 void SerialPort::release() {
   if (fd_ >= 0) ::ioctl(fd_, TIOCNXCL);
   if (port_ != nullptr) {

@@ -55,6 +55,8 @@ class SerialPort {
   const std::string& path() const { return path_; }
   // "libserialport" or "termios": which way it was configured.
   const char* configured_by() const { return configured_by_; }
+  // The USB device's serial number (libserialport), "" for a port that is not USB or has none.
+  std::string usb_serial() const;
 
  private:
   void release();

@@ -89,6 +89,8 @@ CodesFile parse_codes_file(std::string_view text, std::string_view file_name);
 
 // Reads and parses `path`; throws CodesFileError (also when the file cannot be opened or read).
 CodesFile read_codes_file(const std::filesystem::path& path);
+// The same, and hands back in *bytes the file's bytes as read (sealsend's job log hashes them).
+CodesFile read_codes_file(const std::filesystem::path& path, std::string* bytes);
 
 // The text write_codes_file writes: header lines for the fields that are set (format always, count
 // always = codes.size()), then one code per line. Throws std::invalid_argument when `file.count` is
