@@ -323,6 +323,29 @@ TEST(Jog, RelativeAndContinuousStopInsideTheTravelWhenHomed) {
 }
 
 
+// A step jog moves its step: the carriage comes to rest within the completion tolerance of
+// where it started plus the step, for sealcal's jog steps (10, 0.1 and 1 mm, in that order: a
+// short step after a long one), along either axis and both ways.
+TEST(Jog, AStepEndsItsStepAwayWithinTheTolerance) {
+  Homed h;
+  Rig& rig = h.rig;
+  ASSERT_TRUE(rig.move_to(38400, 38400)) << rig.describe();
+  const int32_t tolerance = rig.controller().config().tolerance_counts;
+  for (const int32_t step : {3840, 38, 384}) {
+    for (const auto& [ux, uy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      SCOPED_TRACE(testing::Message() << "step " << step << " along " << ux << "," << uy);
+      rig.step(300);  // at rest
+      const int32_t x0 = rig.controller().machine_x_counts();
+      const int32_t y0 = rig.controller().machine_y_counts();
+      ASSERT_EQ(rig.ack(rig.send(JogMsg{ux * step, uy * step, 0, 0})).state, ControllerState::kJogging);
+      ASSERT_TRUE(rig.run_until([&] { return rig.state() == ControllerState::kIdle; }, 5000));
+      rig.step(300);  // motors off: whatever coasting there is ends
+      EXPECT_NEAR(rig.controller().machine_x_counts(), x0 + ux * step, tolerance / 2);
+      EXPECT_NEAR(rig.controller().machine_y_counts(), y0 + uy * step, tolerance / 2);
+    }
+  }
+}
+
 // A homed carriage may rest up to the completion tolerance outside an edge of the travel (a
 // move to the edge lands within it). A step jog along the other axis is still taken: only the
 // axes a step jog moves are checked against the travel.

@@ -196,17 +196,16 @@ ActuatorCommand Controller::run_travel() {
     const bool braked = travel_stop_ && !travel_.moving() && carriage_settled(x, y, INT32_MAX);
     if (travel_link_lost_ && braked) {
       finish_travel();
-    } else if (state_ == ControllerState::kMoving) {
-      if (braked || (travel_.arrived() && carriage_settled(x, y, config_.tolerance_counts >> 1))) {
-        finish_travel();
-      }
     } else if (braked && jog_pending_) {
       const JogMsg next = jog_next_;
       NakReason reason = NakReason::kBadState;
       finish_travel();
       if (!execute_jog(next, &reason)) finish_travel();
-    } else if (braked || (!jog_continuous_ && travel_.arrived() &&
-                          carriage_settled(x, y, config_.tolerance_counts))) {
+    } else if (braked || ((state_ == ControllerState::kMoving || !jog_continuous_) &&
+                          travel_.arrived() &&
+                          carriage_settled(x, y, config_.tolerance_counts >> 1))) {
+      // A MOVE_TO and a step jog end alike, within half the tolerance: a 0.1 mm step (38
+      // counts) is not up to the whole tolerance (24 counts) long.
       finish_travel();
     }
   }
