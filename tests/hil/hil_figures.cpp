@@ -7,7 +7,8 @@
 // tool's speed along the bead (host/bead's ToolSpeedProfile over the plant's carriage and the
 // image's valve pin, every simulated millisecond). Not a test:
 // it prints, and exits non-zero only if the job did not run. --profile adds where the longest
-// control pass spent its own cycles, by function (the simulation runs about three times slower).
+// control pass spent its own cycles and where the longest rest of a pass spent its cycles, by
+// function (the simulation runs about three times slower).
 //
 //   hil_figures [sealfw.elf] [--profile]      (default: the image this build made)
 #include <chrono>
@@ -84,10 +85,10 @@ int main(int argc, char** argv) {
                 cost.loop_cycles_max > 16000 ? "  <- over one period" : "");
     std::printf("  its own work:     max %u cycles (without the interrupts that hit the pass)\n",
                 cost.loop_cycles_own_max);
-    std::printf("main-loop pass:     max %u cycles (a control period plus the protocol work)\n",
+    std::printf("main-loop pass:     max %u cycles (a control period, or a protocol step)\n",
                 cost.pass_cycles_max);
-    std::printf("rest of a pass:     max %u cycles (protocol, LED and watchdog after a control "
-                "pass)\n",
+    std::printf("rest of a pass:     max %u cycles (from a control pass's return to the next "
+                "one's entry: protocol steps, LED, watchdog)\n",
                 cost.after_pass_cycles_max);
     std::printf("missed ticks:       %u\n", cost.missed_ticks);
     std::printf("encoder ISR:        max %u cycles (entry to RETI), %llu interrupts\n",
@@ -108,6 +109,11 @@ int main(int argc, char** argv) {
     if (profile) {
       std::printf("longest control pass (%u cycles of its own), by function:\n", cost.loop_cycles_own_max);
       for (const FunctionCycles& f : m.longest_pass_by_function()) {
+        std::printf("  %6u  %s\n", f.cycles, f.function.c_str());
+      }
+      std::printf("longest rest of a pass (%u cycles, interrupts included), by function:\n",
+                  cost.after_pass_cycles_max);
+      for (const FunctionCycles& f : m.longest_rest_by_function()) {
         std::printf("  %6u  %s\n", f.cycles, f.function.c_str());
       }
     }

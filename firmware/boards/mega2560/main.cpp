@@ -101,8 +101,12 @@ int main() {
     g_board.service_watchdog();
     if (sealfw_control_pass()) {
       probe_put(mega2560::kProbeMissedTicks, g_board.missed_ticks(), 2);
+    } else {
+      // The protocol's step only in a pass without a control period: no pass carries both (a
+      // STATUS's framing alone is some 10,000 cycles), so none is longer than a period, and the
+      // control work never waits behind the protocol's in the same pass.
+      autoseal::core::run_protocol(g_board, controller());
     }
-    autoseal::core::run_protocol(g_board, controller());
     g_board.show_state(g_controller.state(), g_controller.ticks());
   }
 }

@@ -66,6 +66,7 @@ void AvrMachine::time_control_pass() {
     if (stack_pointer() >= pass_stack_ + 3) {
       in_control_pass_ = false;
       pass_return_cycle_ = avr_->cycle;
+      if (profiling_) rest_profile_.clear();
       if (data(kReturnRegister) != 0) {  // a control period ran
         const uint32_t spent = static_cast<uint32_t>(avr_->cycle - pass_entry_cycle_);
         cost_.loop_cycles_last = spent;
@@ -80,6 +81,11 @@ void AvrMachine::time_control_pass() {
     }
     return;
   }
+  if (profiling_ && pass_return_cycle_ != 0) {
+    rest_profile_[profile_pc_] += static_cast<uint32_t>(avr_->cycle - profile_cycle_);
+    profile_pc_ = avr_->pc;
+    profile_cycle_ = avr_->cycle;
+  }
   if (avr_->pc == control_pass_address_) {
     if (last_pass_cycle_ != 0) {
       const uint32_t pass = static_cast<uint32_t>(avr_->cycle - last_pass_cycle_);
@@ -89,6 +95,10 @@ void AvrMachine::time_control_pass() {
     if (pass_return_cycle_ != 0) {
       const uint32_t after = static_cast<uint32_t>(avr_->cycle - pass_return_cycle_);
       cost_.after_pass_cycles_max = std::max(cost_.after_pass_cycles_max, after);
+      if (profiling_ && after > longest_rest_profiled_) {
+        longest_rest_profiled_ = after;
+        longest_rest_profile_.swap(rest_profile_);
+      }
     }
     pass_entry_cycle_ = avr_->cycle;
     pass_stack_ = stack_pointer();
@@ -104,11 +114,20 @@ void AvrMachine::time_control_pass() {
 }
 
 std::vector<FunctionCycles> AvrMachine::longest_pass_by_function() const {
+  return by_function(longest_profile_);
+}
+
+std::vector<FunctionCycles> AvrMachine::longest_rest_by_function() const {
+  return by_function(longest_rest_profile_);
+}
+
+std::vector<FunctionCycles> AvrMachine::by_function(
+    const std::unordered_map<uint32_t, uint32_t>& profile) const {
   std::vector<FunctionCycles> out;
-  if (running_ == nullptr || longest_profile_.empty()) return out;
+  if (running_ == nullptr || profile.empty()) return out;
   const std::vector<ElfFunction> functions = elf_functions(running_->elf);
   std::unordered_map<std::string, uint32_t> by_name;
-  for (const auto& [pc, cycles] : longest_profile_) {
+  for (const auto& [pc, cycles] : profile) {
     auto f = std::upper_bound(functions.begin(), functions.end(), pc,
                               [](uint32_t a, const ElfFunction& e) { return a < e.address; });
     const bool inside = f != functions.begin() && pc < std::prev(f)->address + std::prev(f)->size;

@@ -143,11 +143,13 @@ class AvrMachine {
   double time_s() const { return static_cast<double>(elapsed_ms_) / 1000.0; }
   uint64_t cycles() const;
   FirmwareCost cost() const { return cost_; }
-  // From now on, keep where the longest control pass (its own work, as loop_cycles_own_max) spent
-  // its cycles, instruction by instruction; slows the simulation about threefold.
+  // From now on, keep where the longest control pass (its own work, as loop_cycles_own_max) and
+  // the longest rest of a pass (after_pass_cycles_max: the protocol work, interrupts included)
+  // spent their cycles, instruction by instruction; slows the simulation about threefold.
   void profile_longest_pass() { profiling_ = true; }
-  // That pass by function (empty when not profiling or no pass ran).
+  // Those by function (empty when not profiling or none ran).
   std::vector<FunctionCycles> longest_pass_by_function() const;
+  std::vector<FunctionCycles> longest_rest_by_function() const;
   // What the H-bridge gets now: signed drive -255..255 per axis (0: enable low, motor off).
   int drive_x() const { return drive_[0]; }
   int drive_y() const { return drive_[1]; }
@@ -227,6 +229,11 @@ class AvrMachine {
   std::unordered_map<uint32_t, uint32_t> pass_profile_;  // byte address -> own cycles, this pass
   std::unordered_map<uint32_t, uint32_t> longest_profile_;
   uint32_t longest_profiled_ = 0;
+  std::unordered_map<uint32_t, uint32_t> rest_profile_;  // the same, since the last pass returned
+  std::unordered_map<uint32_t, uint32_t> longest_rest_profile_;
+  uint32_t longest_rest_profiled_ = 0;
+  // A profile's byte addresses summed by the image's function symbols, the costliest first.
+  std::vector<FunctionCycles> by_function(const std::unordered_map<uint32_t, uint32_t>& profile) const;
   uint32_t encoder_vectors_[4] = {};  // byte addresses of the INT2..INT5 vector table entries
   std::deque<uint8_t> to_controller_;
   std::deque<uint8_t> to_host_;
