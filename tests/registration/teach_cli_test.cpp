@@ -153,10 +153,13 @@ Position machine_of_marker(int id) {
 
 // Drives the nozzle to within 0.05 mm of `target` with the jog's keys, one step at a time: the
 // largest of 10, 1, 0.1 mm that does not overshoot by more than half of it, then the arrow toward
-// the target, then the wait for the carriage to stand at a new position.
+// the target, then the wait for the carriage to stand at a new position. Five presses in a row
+// that move nothing fail at once (a jog the controller refuses): not 600 presses of 3 s each.
 void drive_to(TerminalRun& run, Position target) {
+  constexpr int kStuckPresses = 5;
   double step = 1.0;  // the jog starts with 1 mm steps
-  for (int presses = 0; presses < 600; ++presses) {
+  int stuck = 0;
+  for (int presses = 0; presses < 600 && stuck < kStuckPresses; ++presses) {
     std::optional<Position> at;
     for (int i = 0; i < 500 && !at; ++i) {
       at = idle_position(run.screen());
@@ -175,13 +178,16 @@ void drive_to(TerminalRun& run, Position target) {
     run.keys(along_x ? (rem > 0 ? "l" : "h") : (rem > 0 ? "k" : "j"));
     // Moved: an idle position another `step` along (a key the jog dropped is pressed again).
     const auto deadline = std::chrono::steady_clock::now() + seconds(3);
-    while (std::chrono::steady_clock::now() < deadline) {
+    bool moved = false;
+    while (!moved && std::chrono::steady_clock::now() < deadline) {
       const auto now_at = idle_position(run.screen());
-      if (now_at && std::abs((along_x ? now_at->x - at->x : now_at->y - at->y)) > step / 2) break;
-      std::this_thread::sleep_for(milliseconds(5));
+      moved = now_at && std::abs((along_x ? now_at->x - at->x : now_at->y - at->y)) > step / 2;
+      if (!moved) std::this_thread::sleep_for(milliseconds(5));
     }
+    stuck = moved ? 0 : stuck + 1;
   }
-  FAIL() << "the nozzle did not reach " << target.x << ", " << target.y << "\n" << run.screen();
+  FAIL() << "the nozzle did not reach " << target.x << ", " << target.y
+         << (stuck >= kStuckPresses ? " (the last presses moved nothing)" : "") << "\n" << run.screen();
 }
 
 size_t count_of(const std::string& text, const std::string& what) {
