@@ -1,5 +1,5 @@
 // The travel moves' motion generator (travel_move.h): a straight line at a trapezoidal speed, the
-// major axis exact in Q8, the minor axis by DDA, every division done in start().
+// major axis exact in Q8, the minor axis by DDA, every division done before the move sets off.
 #include "autoseal/core/travel_move.h"
 
 #include "autoseal/core/fixed_point.h"
@@ -69,27 +69,38 @@ AUTOSEAL_TRAVEL_METHOD void TravelMove::start(int32_t to_x, int32_t to_y, int32_
   minor_acc_ = major_len_ >> 1;  // rounds the minor axis to the nearest count
   speed_q8_ = 0;
 
-  // The path's speed and acceleration projected onto the major axis: times cos = M / |(M, m)|,
-  // from the ratio m / M in Q15 (both shifted below 2^15 first: 32-bit divisions only).
-  int32_t cos_q15 = int32_t{1} << 15;
+  // The path's speed and acceleration, projected onto the major axis by the next ticks.
   minor_ratio_q15_ = 0;
-  if (major_len_ != 0) {
+  max_speed_q8_ = speed_q8;
+  accel_q8_ = accel_q8;
+  min_speed_q8_ = min_speed_q8;
+  prepare_stage_ = kPrepareStages;
+}
+
+AUTOSEAL_TRAVEL_METHOD void TravelMove::prepare() {
+  const uint8_t stage = prepare_stage_--;
+  if (stage == kPrepareStages) {
+    // The ratio m / M in Q15, both shifted below 2^15 first: 32-bit divisions only. M > 0: a
+    // move of no length has arrived, and tick() prepares none.
     uint32_t m_big = static_cast<uint32_t>(major_len_);
     uint32_t m_small = static_cast<uint32_t>(minor_len_);
     while (m_big >= (1u << 15)) {
       m_big >>= 1;
       m_small >>= 1;
     }
-    const uint32_t ratio = (m_small << 15) / m_big;  // <= 2^15
-    minor_ratio_q15_ = static_cast<int32_t>(ratio);
+    minor_ratio_q15_ = static_cast<int32_t>((m_small << 15) / m_big);  // <= 2^15
+  } else if (stage == kPrepareStages - 1) {
+    // Times cos = M / |(M, m)| = 1 / sqrt(1 + ratio^2).
+    const uint32_t ratio = static_cast<uint32_t>(minor_ratio_q15_);
     const uint32_t hypot_q15 = isqrt32((uint32_t{1} << 30) + ratio * ratio);  // 2^15 .. 2^15 * sqrt 2
-    cos_q15 = static_cast<int32_t>((uint32_t{1} << 30) / hypot_q15);
+    const int32_t cos_q15 = static_cast<int32_t>((uint32_t{1} << 30) / hypot_q15);
+    max_speed_q8_ = max32(1, (max_speed_q8_ * cos_q15) >> 15);
+    accel_q8_ = max32(1, (accel_q8_ * cos_q15) >> 15);
+    min_speed_q8_ = clamp32(min_speed_q8_, 1, max_speed_q8_);
+  } else {
+    // Above this remaining distance (Q8) the top speed can still brake to rest: no product needed.
+    brake_free_q8_ = max_speed_q8_ * max_speed_q8_ / (2 * accel_q8_) + max_speed_q8_ + 1;
   }
-  max_speed_q8_ = max32(1, (speed_q8 * cos_q15) >> 15);
-  accel_q8_ = max32(1, (accel_q8 * cos_q15) >> 15);
-  min_speed_q8_ = clamp32(min_speed_q8, 1, max_speed_q8_);
-  // Above this remaining distance (Q8) the top speed can still brake to rest: no product needed.
-  brake_free_q8_ = max_speed_q8_ * max_speed_q8_ / (2 * accel_q8_) + max_speed_q8_ + 1;
 }
 
 AUTOSEAL_TRAVEL_METHOD bool TravelMove::fits(int32_t speed_q8, int32_t remaining_q8) const {
@@ -104,6 +115,10 @@ AUTOSEAL_TRAVEL_METHOD bool TravelMove::fits(int32_t speed_q8, int32_t remaining
 AUTOSEAL_TRAVEL_METHOD void TravelMove::tick(bool stop) {
   if (arrived()) {
     speed_q8_ = 0;
+    return;
+  }
+  if (prepare_stage_ != 0) {
+    prepare();  // at rest still; a stop meanwhile leaves it there
     return;
   }
   int32_t v = 0;

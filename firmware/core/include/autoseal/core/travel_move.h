@@ -7,7 +7,9 @@
 // whose position is exact in Q8; the minor axis follows it with an integer DDA (Bresenham's: a
 // compare and a subtraction per count it moves, no division), so both land exactly on the target.
 // Every division and square root (the speed and acceleration scaled from the path onto the major
-// axis, the braking threshold) is done once, in start().
+// axis, the braking threshold) is done once, before the move sets off: in the first
+// kPrepareStages ticks after start(), a stage a tick, so that no control pass (nor the protocol
+// step of a MOVE_TO or JOG, which calls start()) carries the three divisions and the root at once.
 #ifndef AUTOSEAL_CORE_TRAVEL_MOVE_H
 #define AUTOSEAL_CORE_TRAVEL_MOVE_H
 
@@ -26,7 +28,9 @@ class TravelMove {
   void hold(int32_t x, int32_t y);
   // A straight move from the reference's point (at rest: after hold() or a finished move) to
   // (to_x, to_y) at speed_q8 along the line, accelerating and braking at accel_q8 along it.
-  // min_speed_q8: the crawl near the end, so the reference always arrives.
+  // min_speed_q8: the crawl near the end, so the reference always arrives. It sets off after
+  // kPrepareStages ticks at rest (neither moving() nor arrived()).
+  static constexpr uint8_t kPrepareStages = 3;
   void start(int32_t to_x, int32_t to_y, int32_t speed_q8, int32_t accel_q8, int32_t min_speed_q8);
   // One control tick. `stop` brakes at the move's deceleration and ends the move where it comes
   // to rest (a dead-man jog, a trip during homing, the link lost).
@@ -52,6 +56,7 @@ class TravelMove {
 
  private:
   void update_position();
+  void prepare();  // one stage of the projection onto the major axis (prepare_stage_)
   int32_t error_q8(int32_t reference, bool major, int32_t measured) const;
   int32_t major_velocity() const { return sign_major_ * speed_q8_; }
   int32_t minor_velocity() const;
@@ -72,10 +77,12 @@ class TravelMove {
   int32_t minor_acc_ = 0;     // the DDA's error term, 0..major_len_ - 1
   int32_t speed_q8_ = 0;      // along the major axis
   int32_t max_speed_q8_ = 0;  // the path speed and acceleration projected onto the major axis
+                              // (the path's own while prepare_stage_ is above 1)
   int32_t accel_q8_ = 0;
   int32_t min_speed_q8_ = 0;
   int32_t minor_ratio_q15_ = 0;  // minor / major, Q15
   int32_t brake_free_q8_ = 0;    // remaining distance above which any speed can still stop
+  uint8_t prepare_stage_ = 0;    // stages of prepare() still to do; 0: ready
 };
 
 }  // namespace core
