@@ -6,6 +6,7 @@
 
 #include "autoseal/core/code_queue.h"
 #include "autoseal/core/motion.h"
+#include "autoseal/sender/settings_table.h"
 
 namespace autoseal::sealsend {
 
@@ -71,12 +72,15 @@ std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::
   }
   core::ControllerConfig config;
   for (size_t id = 0; id < settings.size(); ++id) {
+    // By its name where this sealsend knows the id (the list matched the controller's).
+    const sender::SettingInfo* info = sender::setting_by_id(static_cast<uint8_t>(id));
+    const std::string name = info != nullptr ? info->name : "number " + std::to_string(id);
     if (!settings[id]) {
-      *problem = "the controller did not answer for setting " + std::to_string(id);
+      *problem = "the controller did not answer for setting " + name;
       return std::nullopt;
     }
     if (!core::put_setting(&config, static_cast<uint8_t>(id), *settings[id])) {
-      *problem = "the controller's setting " + std::to_string(id) + " = " + std::to_string(*settings[id]) +
+      *problem = "the controller's setting " + name + " = " + std::to_string(*settings[id]) +
                  " is outside this sealsend's range for it";
       return std::nullopt;
     }
