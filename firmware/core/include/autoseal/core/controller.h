@@ -334,8 +334,8 @@ class ControllerHead {
 
 class Controller : private ResetState, public ControllerHead {
  public:
-  // constexpr so a controller at namespace scope is initialized at compile time: no start-up
-  // code storing every member (~900 bytes of the AVR image). ResetState starts all zero.
+  // ResetState starts all zero, the head from the arguments. The AVR does not call this: it
+  // copies a head built at compile time into a controller left zero (ControllerHead).
   constexpr Controller(SerialRx& rx, SerialTx& tx, ControllerStorage& storage,
                        const ControllerConfig& config)
       : ResetState(), ControllerHead(rx, tx, storage, config) {}
