@@ -51,6 +51,15 @@ static_assert(step_deltas_match(0), "kStepDeltas is direction_code.h's table's d
 const uint8_t kTurnInverseQ7[5][2] AUTOSEAL_FLASH = {
     {0, 0}, {181, 181}, {128, 91}, {75, 75}, {64, 91}};
 
+// A servo gain as the 16-bit number its range makes it (controller_params.h): avr-gcc multiplies
+// a 16-bit by a 32-bit operand in a shorter routine than two 32-bit ones.
+inline int32_t gain16(int32_t gain) { return static_cast<int16_t>(gain); }
+static_assert(ControllerParamRange::ff_q8_max <= INT16_MAX && ControllerParamRange::kp_q8_max <= INT16_MAX &&
+                  ControllerParamRange::kd_q8_max <= INT16_MAX && ControllerParamRange::ki_q8_max <= INT16_MAX &&
+                  ControllerParamRange::ff_q8_min >= 0 && ControllerParamRange::kp_q8_min >= 0 &&
+                  ControllerParamRange::kd_q8_min >= 0 && ControllerParamRange::ki_q8_min >= 0,
+              "the servo gains fit in 16 bits");
+
 }  // namespace
 
 __attribute__((noinline)) StepDelta step_delta(DirectionCode code) { return kStepDeltas[to_value(code)]; }
@@ -237,9 +246,9 @@ int16_t AxisServo::update(int32_t error_q8, int32_t reference_velocity_q8, int32
   const bool holding = reference_velocity == 0 &&
                        !magnitude_exceeds(error, config.hold_deadband_counts * 256);
 
-  int32_t out_q8 = div_pow2<8>(config.ff_q8 * reference_velocity);
-  out_q8 += holding ? 0 : div_pow2<8>(config.kp_q8 * error);
-  out_q8 += div_pow2<8>(config.kd_q8 * (reference_velocity - velocity_q8_));
+  int32_t out_q8 = div_pow2<8>(gain16(config.ff_q8) * reference_velocity);
+  out_q8 += holding ? 0 : div_pow2<8>(gain16(config.kp_q8) * error);
+  out_q8 += div_pow2<8>(gain16(config.kd_q8) * (reference_velocity - velocity_q8_));
   if (reference_velocity > 0) out_q8 += config.friction_ff_pwm * 256;
   if (reference_velocity < 0) out_q8 -= config.friction_ff_pwm * 256;
 
@@ -249,7 +258,7 @@ int16_t AxisServo::update(int32_t error_q8, int32_t reference_velocity_q8, int32
                                     (unclamped <= -limit_q8 && error < 0);
   if (!holding && !saturated_with_error) {
     const int32_t integral_limit = config.integral_limit_pwm * 256;
-    integral_q8_ = clamp32(integral_q8_ + div_pow2<8>(config.ki_q8 * error), -integral_limit,
+    integral_q8_ = clamp32(integral_q8_ + div_pow2<8>(gain16(config.ki_q8) * error), -integral_limit,
                            integral_limit);
   }
   const int32_t pwm = clamp32(div_pow2<8>(out_q8 + integral_q8_), -kPwmMax, kPwmMax);
