@@ -177,6 +177,35 @@ TEST(Endpoint, HeartbeatIsAcked) {
 
 // --- states -------------------------------------------------------------------------------
 
+// The valve closes on the tick the brake starts, not when the carriage comes to rest: sealant
+// laid while the carriage slows is a blob.
+TEST(Valve, ClosesOnTheTickAPauseOrALostLinkStartsTheBrake) {
+  for (const bool link_lost : {false, true}) {
+    SCOPED_TRACE(link_lost ? "lost link" : "PAUSE");
+    Rig rig;
+    rig.start(0, 40);
+    rig.codes(0, repeat(D::kEast, 40));
+    ASSERT_TRUE(rig.run_until([&] { return rig.machine.last_command().valve; }, 1000, true));
+    rig.run_until([] { return false; }, 200, true);
+    ASSERT_TRUE(rig.machine.last_command().valve) << "open while the job runs";
+    if (link_lost) {
+      ASSERT_TRUE(rig.run_until([&] { return rig.state() == ControllerState::kStopping; }, 1000, false));
+    } else {
+      EXPECT_EQ(rig.ack(rig.send(PauseMsg{})).state, ControllerState::kStopping);
+      rig.step(1);
+    }
+    ASSERT_TRUE(rig.controller().reference_moving()) << "still braking";
+    EXPECT_FALSE(rig.machine.last_command().valve);
+    ASSERT_TRUE(rig.run_until([&] {
+      EXPECT_FALSE(rig.machine.last_command().valve) << "closed throughout the brake";
+      return rig.state() == ControllerState::kHold;
+    }, 1000, false));
+    EXPECT_EQ(rig.ack(rig.send(ResumeMsg{})).state, ControllerState::kRunning);
+    EXPECT_TRUE(rig.run_until([&] { return rig.machine.last_command().valve; }, 1000, true))
+        << "open again once the reference moves after RESUME";
+  }
+}
+
 TEST(States, StartOnlyFromIdleAndDuplicatesAreReacked) {
   Rig rig;
   const uint8_t seq = rig.start(10, 20);

@@ -240,7 +240,7 @@ ActuatorCommand Controller::run_motion() {
   if (state_ == ControllerState::kStopping && at_rest) {
     enter_state(ControllerState::kHold);
   }
-  const bool valve = valve_open_for(state_ == ControllerState::kHold, reference_);
+  const bool valve = valve_open_for(state_ == ControllerState::kRunning, reference_);
   valve_open_ = valve;
   return output(valve);
 }

@@ -49,7 +49,7 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
     if (tick >= config.nozzle_settle_ms) reference.tick(queue, available, false, config);
     core::smoothed_step(&lead_x, reference.velocity_x_q8());
     core::smoothed_step(&lead_y, reference.velocity_y_q8());
-    bead.deposit(carriage(), nozzle.step(core::valve_open_for(false, reference), 1.0));
+    bead.deposit(carriage(), nozzle.step(core::valve_open_for(true, reference), 1.0));
     ++tick;
   }
   p.time_s = static_cast<double>(tick) * core::kControlPeriodUs / 1e6;

@@ -92,10 +92,12 @@ class PathReference {
   int32_t counts_per_step_ = 480;
 };
 
-// The valve's rule during a job: open while the path reference moves, closed in HOLD. One
-// definition for the controller and for sealsend's prediction of the bead (--dry-run).
-inline bool valve_open_for(bool holding, const PathReference& reference) {
-  return !holding && reference.moving();
+// The valve's rule during a job: open while the job runs and the path reference moves; closed
+// from the tick a PAUSE, an operator hold or a lost link starts the brake (STOPPING), through
+// HOLD, so that no sealant falls while the carriage slows. One definition for the controller and
+// for sealsend's prediction of the bead (--dry-run).
+inline bool valve_open_for(bool running, const PathReference& reference) {
+  return running && reference.moving();
 }
 
 // The servos' smoothing of a job's path reference: a point that follows the reference through a
