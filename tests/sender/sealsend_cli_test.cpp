@@ -265,6 +265,11 @@ TEST(SealsendSim, DryRunPredictsTheJobsTimeWithinTwoPercentOfTheRun) {
   const SendResult bad = run_sealsend(dir, {"--dry-run", "--settings", dir.file("bad.cfg"), dir.file("contour.txt")}, seconds(10));
   EXPECT_EQ(bad.code, 2);
   EXPECT_TRUE(contains(bad.err, "bad.cfg:1")) << bad.err;
+  // Each value in range, but no lattice step in counts: the set is refused as a whole.
+  write_text(dir.file("apart.cfg"), "counts_per_rev 4\nlead_um 65535\nstep_um 1\n");
+  const SendResult apart = run_sealsend(dir, {"--dry-run", "--settings", dir.file("apart.cfg"), dir.file("contour.txt")}, seconds(10));
+  EXPECT_EQ(apart.code, 2);
+  EXPECT_TRUE(contains(apart.err, "apart.cfg: the settings do not go together")) << apart.err;
 }
 
 TEST(SealsendSim, ResetMidJobReportsTheIndexAndResumeFromCompletesWithNoIndexTwice) {

@@ -63,6 +63,15 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
   return p;
 }
 
+std::variant<core::ControllerConfig, size_t> config_of(const std::vector<SettingValue>& settings) {
+  core::ControllerConfig config;
+  for (size_t i = 0; i < settings.size(); ++i) {
+    if (!core::put_setting(&config, settings[i].id, settings[i].value)) return i;
+  }
+  if (!core::consistent(config)) return settings.size();
+  return config;
+}
+
 std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::optional<int32_t>>& settings,
                                                          std::string* problem) {
   if (settings.empty()) {
@@ -70,26 +79,29 @@ std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::
                "the link failed before the job)";
     return std::nullopt;
   }
-  core::ControllerConfig config;
-  for (size_t id = 0; id < settings.size(); ++id) {
-    // By its name where this sealsend knows the id (the list matched the controller's).
+  // By its name where this sealsend knows the id (the list matched the controller's).
+  const auto name = [](size_t id) {
     const sender::SettingInfo* info = sender::setting_by_id(static_cast<uint8_t>(id));
-    const std::string name = info != nullptr ? info->name : "number " + std::to_string(id);
+    return info != nullptr ? std::string(info->name) : "number " + std::to_string(id);
+  };
+  std::vector<SettingValue> values;
+  for (size_t id = 0; id < settings.size(); ++id) {
     if (!settings[id]) {
-      *problem = "the controller did not answer for setting " + name;
+      *problem = "the controller did not answer for setting " + name(id);
       return std::nullopt;
     }
-    if (!core::put_setting(&config, static_cast<uint8_t>(id), *settings[id])) {
-      *problem = "the controller's setting " + name + " = " + std::to_string(*settings[id]) +
-                 " is outside this sealsend's range for it";
-      return std::nullopt;
-    }
+    values.push_back({static_cast<uint8_t>(id), *settings[id]});
   }
-  if (!core::consistent(config)) {
+  const auto config = config_of(values);
+  if (const auto* config_ok = std::get_if<core::ControllerConfig>(&config)) return *config_ok;
+  const size_t refused = std::get<size_t>(config);
+  if (refused < values.size()) {
+    *problem = "the controller's setting " + name(refused) + " = " + std::to_string(values[refused].value) +
+               " is outside this sealsend's range for it";
+  } else {
     *problem = "the controller's settings do not go together for this sealsend's path reference";
-    return std::nullopt;
   }
-  return config;
+  return std::nullopt;
 }
 
 nlohmann::json prediction_json(const JobPrediction& p, const std::string& settings) {

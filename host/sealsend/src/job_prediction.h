@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "autoseal/bead/bead_profile.h"
@@ -33,6 +34,16 @@ struct JobPrediction {
 // (core::in_range).
 JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::ControllerConfig& config,
                           const bead::DispenserParams& dispenser);
+
+// The default config with each (id, value) of `settings` put into it, in order: the config, or
+// the position in `settings` of the first value the config refuses (core::put_setting), or
+// settings.size() when each fits but the set does not go together (core::consistent). The one
+// rule by which both a controller's settings and a settings file become a config.
+struct SettingValue {
+  uint8_t id;
+  int32_t value;
+};
+std::variant<core::ControllerConfig, size_t> config_of(const std::vector<SettingValue>& settings);
 
 // The controller's settings as `config` reads them (by id) in a config for predict_job; nullopt
 // with the reason in *problem when one is missing, refused or the set is not consistent.

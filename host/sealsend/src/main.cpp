@@ -12,6 +12,8 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "autoseal/codes_file.h"
 #include "autoseal/sender/machine_frame.h"
@@ -257,15 +259,18 @@ int run_job_command(const Options& opt) {
       sealsend::Reporter reporter(autoseal::sealsend::reporter_options(opt.common, false));
       std::vector<sender::SettingAssignment> assignments;
       if (const int rc = sealsend::check_config_file(opt.settings, reporter, &assignments); rc != 0) return rc;
-      for (const sender::SettingAssignment& a : assignments) {
-        if (!core::put_setting(&dry.settings, a.id, a.value)) {
-          return usage_error(opt.settings + ":" + std::to_string(a.line) + ": the controller refuses this value");
-        }
+      std::vector<sealsend::SettingValue> values;
+      for (const sender::SettingAssignment& a : assignments) values.push_back({a.id, a.value});
+      const auto config = sealsend::config_of(values);
+      if (const auto* refused = std::get_if<size_t>(&config); refused != nullptr && *refused < values.size()) {
+        return usage_error(opt.settings + ":" + std::to_string(assignments[*refused].line) +
+                           ": the controller refuses this value");
       }
-      if (!core::consistent(dry.settings)) {
+      if (std::holds_alternative<size_t>(config)) {
         return usage_error(opt.settings + ": the settings do not go together (the geometry's counts per "
                            "step, a speed in counts per tick, or the travel's length is out of range)");
       }
+      dry.settings = std::get<core::ControllerConfig>(config);
       dry.settings_source = opt.settings;
     } else if (!opt.common.json) {
       std::fprintf(stderr, "sealsend: warning: --dry-run predicts with the default settings; the "
