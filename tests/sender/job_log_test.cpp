@@ -3,7 +3,8 @@
 // its code count, the codes executed and the prediction --dry-run makes with the same settings,
 // and a second job a second line; a Ctrl-C'd job records the abort and the codes executed so far
 // in the machine's default log under $XDG_STATE_HOME; a pause and resume is recorded with its
-// index and reason; a log that cannot be written is a warning and the job still exits 0;
+// index and reason; a job an e-stop ends records the fault at the index the codes stopped; a
+// log that cannot be written is a warning and the job still exits 0;
 // --no-job-log writes nothing. The runs that need the controller core's homing skip, saying so,
 // until that part is merged.
 #include <gtest/gtest.h>
@@ -208,6 +209,31 @@ TEST(SealsendJobLogSim, APauseAndResumeIsRecordedWithItsIndexAndReason) {
   EXPECT_LT(pause.value("index", 600u), 600u);
   EXPECT_GT(pause.value("held_s", 0.0), 0.5) << record.dump();
   EXPECT_EQ(record.value("codes_executed", 0u), 600u);
+}
+
+TEST(SealsendJobLogSim, AJobAFaultEndsRecordsTheFaultWhereTheCodesStopped) {
+  TempDir dir;
+  write_codes(dir.file("job.txt"), 400, 74);
+  const std::string log = dir.file("machine.jsonl");
+  const std::string trace = dir.file("trace.csv");
+  Sealsim sim(dir, {"--speed", "10", "--seed", "74", "--estop-at-index", "100", "--trace", trace});
+  const SendResult r = run_sealsend(
+      dir, {"--port", sim.pty(), "--home", "--json", "--job-log", log, dir.file("job.txt")}, seconds(180));
+  AUTOSEAL_SKIP_WITHOUT_HOMING(r);
+  ASSERT_EQ(r.code, 4) << r.err;
+  const std::vector<nlohmann::json> records = log_records(log);
+  ASSERT_EQ(records.size(), 1u) << log;
+  const nlohmann::json& record = records[0];
+  ASSERT_TRUE(record.is_object());
+  EXPECT_EQ(record["outcome"].value("exit_code", -1), 4) << record.dump();
+  ASSERT_EQ(record["faults"].size(), 1u) << record.dump();
+  const nlohmann::json& fault = record["faults"][0];
+  EXPECT_TRUE(contains(fault.value("text", ""), "emergency stop")) << record.dump();
+  // The e-stop is pressed as code 99 completes: the codes stop at index 100, and the record
+  // says so in its fault and in the codes executed.
+  EXPECT_EQ(fault.value("index", 0u), 100u) << record.dump();
+  EXPECT_EQ(record.value("done_index", 0u), 100u);
+  EXPECT_EQ(record.value("codes_executed", 0u), 100u);
 }
 
 TEST(SealsendJobLogSim, AnUnwritableJobLogIsAWarningAndTheJobStillExits0) {
