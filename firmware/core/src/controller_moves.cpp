@@ -24,7 +24,7 @@ constexpr uint16_t kSettleTicks = 1000;
 
 }  // namespace
 
-int32_t Controller::speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const {
+__attribute__((noinline)) int32_t Controller::speed_q8_from_um_s(uint32_t um_s, int32_t fastest_q8) const {
   if (um_s == 0) return fastest_q8;
   if (um_s >= units_.um_s_saturating) return fastest_q8;
   const uint32_t q8 = (um_s * units_.um_s_to_q8_q16) >> 16;  // below 2^30 here

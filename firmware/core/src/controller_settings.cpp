@@ -84,7 +84,7 @@ SettingRow setting_row(uint8_t id) {
 }  // namespace
 
 // The field is read and written as what it is (its kind), through its offset.
-bool get_setting(const ControllerConfig& c, uint8_t id, int32_t* value) {
+__attribute__((noinline)) bool get_setting(const ControllerConfig& c, uint8_t id, int32_t* value) {
   if (id >= kSettingsCount) return false;
   const SettingRow row = setting_row(id);
   const uint8_t* field = reinterpret_cast<const uint8_t*>(&c) + row.offset;

@@ -16,7 +16,7 @@ __attribute__((noinline)) int32_t clamped_difference(int32_t a, int32_t b) {
   return clamp32(d, -TravelMove::kMaxLengthCounts, TravelMove::kMaxLengthCounts);
 }
 
-int8_t sign_of(int32_t v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
+__attribute__((noinline)) int8_t sign_of(int32_t v) { return v > 0 ? 1 : (v < 0 ? -1 : 0); }
 
 // error_q8's whole counts (clamped_difference) and fraction are within what the servo takes.
 static_assert(int64_t{TravelMove::kMaxLengthCounts} * 256 + 255 <= AxisServo::kErrorInputLimit,

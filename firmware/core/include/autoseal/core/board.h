@@ -66,7 +66,7 @@ constexpr ActuatorCommand kMotorsOff = {0, 0, false, false, 0x0F};
 
 // The control period, when one is due: sensors in, controller, actuators out. True if it ran.
 template <typename Board, typename Controller>
-bool run_control_tick(Board& board, Controller& controller) {
+__attribute__((noinline)) bool run_control_tick(Board& board, Controller& controller) {
   if (!board.take_tick()) {
     return false;
   }

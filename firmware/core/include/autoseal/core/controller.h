@@ -411,7 +411,7 @@ class Controller : private ResetState, public ControllerHead {
   // the power-up position until homed).
   bool homed() const { return homed_axes_ == (kHomeX | kHomeY); }
   uint8_t homed_axes() const { return homed_axes_; }
-  int32_t machine_x_counts() const { return sample_.encoder_x - zero_x_; }
+  __attribute__((noinline)) int32_t machine_x_counts() const { return sample_.encoder_x - zero_x_; }
   int32_t machine_y_counts() const { return sample_.encoder_y - zero_y_; }
   uint8_t fault_detail() const { return fault_detail_; }
   JobEnd job_end() const { return job_end_; }

@@ -58,7 +58,7 @@ class TravelMove {
   void update_position();
   void prepare();  // one stage of the projection onto the major axis (prepare_stage_)
   int32_t error_q8(int32_t reference, bool major, int32_t measured) const;
-  int32_t major_velocity() const { return sign_major_ * speed_q8_; }
+  __attribute__((noinline)) int32_t major_velocity() const { return sign_major_ * speed_q8_; }
   int32_t minor_velocity() const;
   bool fits(int32_t speed_q8, int32_t remaining_q8) const;
 
