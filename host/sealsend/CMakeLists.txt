@@ -22,6 +22,7 @@ autoseal_warnings(sealsend_ports)
 add_library(sealsend_machine STATIC
   src/job_runner.cpp
   src/jog_terminal.cpp
+  src/job_setup.cpp
   src/machine_commands.cpp
   src/machine_open.cpp
   src/reporter.cpp
@@ -45,6 +46,7 @@ target_link_libraries(sealsend PRIVATE sealsend_machine autoseal_core autoseal_b
   PkgConfig::LIBCRYPTO)
 autoseal_warnings(sealsend)
 # GCC 12 reports false null dereferences inside CLI11's string handling (as sealsim notes) and
-# inside Boost.Asio's scheduler after inlining; only these two translation units include them.
-set_source_files_properties(src/main.cpp src/job_runner.cpp src/machine_commands.cpp src/jog_terminal.cpp PROPERTIES
+# inside Boost.Asio's scheduler after inlining; only these translation units include them.
+set_source_files_properties(src/main.cpp src/job_runner.cpp src/machine_commands.cpp src/job_setup.cpp
+  src/jog_terminal.cpp PROPERTIES
   COMPILE_OPTIONS -Wno-null-dereference)

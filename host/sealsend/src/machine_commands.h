@@ -1,7 +1,6 @@
-// sealsend's verbs beside the job (home, where, goto, jog, config) and the machine work around a
-// job (the homed check, the start on the lattice, the travel check of the whole path, the travel
-// to the start, the park move): each opens one MachineSession on the port and turns its outcome
-// into output and an exit code.
+// sealsend's verbs beside the job (home, where, goto, jog, config), the Machine they run on and
+// the pieces job_setup.cpp shares (the settings list check, a travel move): each verb opens one
+// MachineSession on the port and turns its outcome into output and an exit code.
 #ifndef AUTOSEAL_SEALSEND_MACHINE_COMMANDS_H
 #define AUTOSEAL_SEALSEND_MACHINE_COMMANDS_H
 
@@ -63,6 +62,27 @@ class Machine {
   bool talked_ = false;
 };
 
+// The result of a machine session that stopped for a reason sealsend found itself.
+struct LocalEnding {
+  int code = 0;
+  std::string message;
+};
+
+// The controller's settings list differs in length from this sealsend's (the ids would not mean
+// the same names): what to tell the user; nullopt when it matches (or before HELLO).
+std::optional<std::string> settings_list_mismatch(const std::optional<HelloMsg>& hello);
+
+// One travel move to `target` (valve closed, nozzle up) through the machine session, `doing`
+// announced; refused before anything moves when the target lies outside the travel ("`what` X,Y
+// is outside the travel ...; `refused`"), which the result's `refused` then holds. `query_after`
+// asks for a STATUS once the move is done (the position to report).
+struct TravelRun {
+  MachineRun run;
+  std::optional<LocalEnding> refused;
+};
+TravelRun travel_to(Machine& machine, sender::MachineMm target, const char* what, const char* refused,
+                    const char* doing, bool query_after);
+
 // The end of a verb: the message (an error on stderr, or the result line) and the exit code.
 int finish_verb(Reporter& reporter, const char* verb, const sender::MachineOutcome& outcome,
                 const std::string& done_text);
@@ -83,26 +103,6 @@ int check_config_file(const std::string& file, Reporter& reporter,
                       std::vector<sender::SettingAssignment>* assignments);
 
 // Where a job starts, as the user asked for it.
-struct JobStartRequest {
-  std::optional<sender::MachineMm> start;  // --start, or the header's start_machine_mm
-  bool from_header = false;
-  bool here = false;                       // --here
-  bool home_first = false;                 // --home
-  std::optional<sender::MachineMm> park;   // --park
-};
-
-// The job's machine work before START: connect, check the step, the start (on the lattice, said
-// when rounding moved it), the whole path inside the travel (exit 2 naming the first index that
-// leaves it), homed (or home with --home), then the travel move to where code first_index starts.
-// On success fills job->start_x_steps/start_y_steps and returns 0; else the exit code. With
-// `controller_settings`, also reads every setting of the controller into it (by id; empty when
-// the controller's list differs from this sealsend's), for the job log's prediction.
-int prepare_job(Machine& machine, const std::string& file_name, const CodesFile& file,
-                const JobStartRequest& request, sender::Job* job,
-                std::vector<std::optional<int32_t>>* controller_settings = nullptr);
-// The park move after a job that ended done.
-int park_after_job(Machine& machine, sender::MachineMm park);
-
 }  // namespace autoseal::sealsend
 
 #endif  // AUTOSEAL_SEALSEND_MACHINE_COMMANDS_H

@@ -24,6 +24,7 @@
 #include "job_log.h"
 #include "job_prediction.h"
 #include "job_runner.h"
+#include "job_setup.h"
 #include "machine_commands.h"
 #include "machine_open.h"
 #include "reporter.h"
