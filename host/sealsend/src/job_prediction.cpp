@@ -63,7 +63,7 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
   return p;
 }
 
-std::variant<core::ControllerConfig, size_t> config_of(const std::vector<SettingValue>& settings) {
+std::variant<core::ControllerConfig, size_t> config_of(const std::vector<sender::SettingAssignment>& settings) {
   core::ControllerConfig config;
   for (size_t i = 0; i < settings.size(); ++i) {
     if (!core::put_setting(&config, settings[i].id, settings[i].value)) return i;
@@ -84,13 +84,13 @@ std::optional<core::ControllerConfig> config_of_settings(const std::vector<std::
     const sender::SettingInfo* info = sender::setting_by_id(static_cast<uint8_t>(id));
     return info != nullptr ? std::string(info->name) : "number " + std::to_string(id);
   };
-  std::vector<SettingValue> values;
+  std::vector<sender::SettingAssignment> values;
   for (size_t id = 0; id < settings.size(); ++id) {
     if (!settings[id]) {
       *problem = "the controller did not answer for setting " + name(id);
       return std::nullopt;
     }
-    values.push_back({static_cast<uint8_t>(id), *settings[id]});
+    values.push_back({static_cast<uint8_t>(id), *settings[id], 0});
   }
   const auto config = config_of(values);
   if (const auto* config_ok = std::get_if<core::ControllerConfig>(&config)) return *config_ok;

@@ -19,6 +19,7 @@
 #include "autoseal/bead/dispenser.h"
 #include "autoseal/core/controller_config.h"
 #include "autoseal/direction_code.h"
+#include "autoseal/sender/settings_table.h"
 
 namespace autoseal::sealsend {
 
@@ -38,12 +39,8 @@ JobPrediction predict_job(const std::vector<DirectionCode>& codes, const core::C
 // The default config with each (id, value) of `settings` put into it, in order: the config, or
 // the position in `settings` of the first value the config refuses (core::put_setting), or
 // settings.size() when each fits but the set does not go together (core::consistent). The one
-// rule by which both a controller's settings and a settings file become a config.
-struct SettingValue {
-  uint8_t id;
-  int32_t value;
-};
-std::variant<core::ControllerConfig, size_t> config_of(const std::vector<SettingValue>& settings);
+// rule by which both a controller's settings (line 0) and a settings file become a config.
+std::variant<core::ControllerConfig, size_t> config_of(const std::vector<sender::SettingAssignment>& settings);
 
 // The controller's settings as `config` reads them (by id) in a config for predict_job; nullopt
 // with the reason in *problem when one is missing, refused or the set is not consistent.

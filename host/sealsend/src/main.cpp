@@ -260,10 +260,8 @@ int run_job_command(const Options& opt) {
       sealsend::Reporter reporter(autoseal::sealsend::reporter_options(opt.common, false));
       std::vector<sender::SettingAssignment> assignments;
       if (const int rc = sealsend::check_config_file(opt.settings, reporter, &assignments); rc != 0) return rc;
-      std::vector<sealsend::SettingValue> values;
-      for (const sender::SettingAssignment& a : assignments) values.push_back({a.id, a.value});
-      const auto config = sealsend::config_of(values);
-      if (const auto* refused = std::get_if<size_t>(&config); refused != nullptr && *refused < values.size()) {
+      const auto config = sealsend::config_of(assignments);
+      if (const auto* refused = std::get_if<size_t>(&config); refused != nullptr && *refused < assignments.size()) {
         return usage_error(opt.settings + ":" + std::to_string(assignments[*refused].line) +
                            ": the controller refuses this value");
       }
