@@ -16,6 +16,7 @@
 
 namespace autoseal::sealsend {
 
+// Where a job starts, as the user asked for it.
 struct JobStartRequest {
   std::optional<sender::MachineMm> start;  // --start, or the header's start_machine_mm
   bool from_header = false;

@@ -102,7 +102,6 @@ int check_config_set(const std::string& name, const std::string& value, Reporter
 int check_config_file(const std::string& file, Reporter& reporter,
                       std::vector<sender::SettingAssignment>* assignments);
 
-// Where a job starts, as the user asked for it.
 }  // namespace autoseal::sealsend
 
 #endif  // AUTOSEAL_SEALSEND_MACHINE_COMMANDS_H
